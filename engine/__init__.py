@@ -1,0 +1,1 @@
+"""The symbolic V2A engine: pure Python, never imports MuJoCo or torch."""

@@ -1,0 +1,108 @@
+"""The object catalogue: the one place that decides an affordance.
+
+``assets/catalogue.json`` holds, per SHOP-VRB category, what the object is
+(container, lid, fillable, powered, heater, moving parts, inner opening),
+per material whether it is fragile and its hidden measurable values, and per
+instance the visible attributes, the weight and the nominal mesh extents.
+:func:`derive` turns one object's attributes into its :class:`Affordances`.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from .errors import CatalogueError, choices
+
+ASSETS = Path(os.environ.get("V2A_ASSETS", Path(__file__).resolve().parents[1] / "assets"))
+FLAT_SHAPES = frozenset({"flat", "long and thin shaped"})
+
+
+@dataclass(frozen=True)
+class Affordances:
+    """What the arm can do with one object, and its hidden measurable values."""
+
+    liftable: bool
+    grip: str  # "soft" | "hard" | "attach"
+    fragile: bool
+    container: bool
+    lid: bool
+    fillable: bool
+    powered: bool
+    heater: bool
+    stackable: bool
+    stack_base: bool
+    squeezable: bool
+    moving_parts: bool
+    opening: float  # inner opening, metres (0 when not a container)
+    depth: float  # inner depth, metres
+    mass_g: float
+    stiffness: float
+    roughness: float
+    elasticity: float
+
+
+@dataclass(frozen=True)
+class Catalogue:
+    constants: dict
+    palette: dict
+    materials: dict
+    categories: dict
+    rules: tuple
+    instances: dict
+
+    def instance(self, key: str) -> dict:
+        try:
+            return self.instances[key]
+        except KeyError:
+            raise CatalogueError(
+                f"unknown object file {key!r}; valid: {choices(sorted(self.instances))}") from None
+
+    def scale(self, label: str) -> float:
+        return self.constants["scale_large" if label == "large" else "scale_small"]
+
+
+@lru_cache(maxsize=None)
+def load(path: str | None = None) -> Catalogue:
+    """Read the catalogue (cached; the file is read once per process)."""
+    p = Path(path) if path else ASSETS / "catalogue.json"
+    try:
+        doc = json.loads(p.read_text())
+    except (OSError, ValueError) as exc:
+        raise CatalogueError(f"cannot read catalogue {p}: {exc}") from None
+    return Catalogue(doc["constants"], doc["palette"], doc["materials"], doc["categories"],
+                     tuple(doc["rules"]), doc["instances"])
+
+
+def derive(cat: Catalogue, *, category: str, shape: str, material: str, colour: str, extents,
+           movability: str, stackable: bool, stack_base: bool, weight_g: float,
+           scale: float) -> Affordances:
+    """Affordances of one object from its attributes and scaled extents (metres)."""
+    if category not in cat.categories:
+        raise CatalogueError(f"unknown category {category!r}; valid: {choices(sorted(cat.categories))}")
+    if material not in cat.materials:
+        raise CatalogueError(f"unknown material {material!r}; valid: {choices(sorted(cat.materials))}")
+    c = dict(cat.categories[category])
+    for rule in cat.rules:
+        when = rule["when"]
+        if when.get("category", category) == category and when.get("colour", colour) == colour \
+                and when.get("material", material) == material:
+            c.update(rule["set"])
+    m = cat.materials[material]
+    k = cat.constants
+    ex, ey, ez = (float(v) for v in extents)
+    thin = ez < k["squeeze_min_height_m"]
+    fragile = bool(m["fragile"])
+    grip = "attach" if (thin or shape in FLAT_SHAPES) else ("soft" if fragile else "hard")
+    mass = weight_g * (scale / k["scale_large"]) ** k["mass_scaling_exponent"]
+    return Affordances(
+        liftable=movability == "portable", grip=grip, fragile=fragile,
+        container=c["container"], lid=c["lid"], fillable=c["fillable"], powered=c["powered"],
+        heater=c["heater"], stackable=bool(stackable), stack_base=bool(stack_base),
+        squeezable=(min(ex, ey) <= k["gripper_max_opening_m"] and not thin),
+        moving_parts=c["moving_parts"], opening=c["opening"] * min(ex, ey),
+        depth=c["depth"] * ez, mass_g=round(mass, 3), stiffness=m["stiffness"],
+        roughness=m["roughness"], elasticity=m["elasticity"])
+

@@ -1,0 +1,85 @@
+"""Planar geometry of footprints: oriented rectangles, their gaps and sweeps.
+
+Everything here is pure Python on tuples so that the engine stays light; a
+footprint is a convex polygon given as a tuple of (x, y) corners in
+counter-clockwise order.
+"""
+from __future__ import annotations
+
+import math
+
+Poly = tuple
+
+
+def rect(x: float, y: float, yaw: float, ex: float, ey: float) -> Poly:
+    """Corners of an ex-by-ey rectangle centred at (x, y), turned by yaw."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    hx, hy = ex / 2.0, ey / 2.0
+    return tuple((x + c * px - s * py, y + s * px + c * py)
+                 for px, py in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)))
+
+
+def hull(points) -> Poly:
+    """Convex hull, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return tuple(pts)
+
+    def half(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and _cross(out[-2], out[-1], p) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(reversed(pts))
+    return tuple(lower[:-1] + upper[:-1])
+
+
+def sweep(poly: Poly, dx: float, dy: float) -> Poly:
+    """The region a polygon covers while it translates by (dx, dy)."""
+    return hull(poly + tuple((x + dx, y + dy) for x, y in poly))
+
+
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _separated(a: Poly, b: Poly) -> bool:
+    """Separating-axis test over the edge normals of both polygons."""
+    for poly in (a, b):
+        n = len(poly)
+        for i in range(n):
+            x1, y1 = poly[i]
+            x2, y2 = poly[(i + 1) % n]
+            nx, ny = y2 - y1, x1 - x2
+            pa = [nx * x + ny * y for x, y in a]
+            pb = [nx * x + ny * y for x, y in b]
+            if max(pa) < min(pb) or max(pb) < min(pa):
+                return True
+    return False
+
+
+def _point_segment(p, a, b) -> float:
+    ax, ay = a
+    dx, dy = b[0] - ax, b[1] - ay
+    L = dx * dx + dy * dy
+    t = 0.0 if L == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / L))
+    return math.hypot(p[0] - ax - t * dx, p[1] - ay - t * dy)
+
+
+def gap(a: Poly, b: Poly) -> float:
+    """Distance between two convex polygons; -1.0 when they touch or overlap."""
+    if not _separated(a, b):
+        return -1.0
+    best = math.inf
+    for p, q in ((a, b), (b, a)):
+        n = len(q)
+        for v in p:
+            for i in range(n):
+                d = _point_segment(v, q[i], q[(i + 1) % n])
+                if d < best:
+                    best = d
+    return best
+

@@ -1,0 +1,368 @@
+"""The primitives as registered handlers: preconditions, then effects.
+
+Each handler is ``handler(world, state, arg) -> State`` and raises
+:class:`Fail` with an error code and a message naming the broken condition.
+A new primitive is one function and one ``@primitive`` line.
+"""
+from __future__ import annotations
+
+from . import geometry as geo
+from .world import HOME, NONE, POINT, State, World, descendants, enclosing_closed, group, rot90
+
+PRIMITIVES: dict = {}
+_NO = frozenset()
+
+
+class Fail(Exception):
+    """A precondition failed; ``code`` is stable, ``message`` is for people."""
+
+    def __init__(self, code: str, message: str):
+        super().__init__(message)
+        self.code = code
+        self.message = message
+
+
+def primitive(op: str):
+    def deco(fn):
+        PRIMITIVES[op] = fn
+        return fn
+    return deco
+
+
+# ---------------------------------------------------------------- helpers
+def _up(s: State) -> None:
+    if s.down:
+        raise Fail("arm_down", "the arm is lowered; move::up first")
+
+
+def _down(s: State) -> None:
+    if not s.down:
+        raise Fail("arm_up", "the arm is up; move::down next to the object first")
+
+
+def _empty(s: State) -> None:
+    if s.held != NONE:
+        raise Fail("gripper_full", f"the gripper holds object {s.held}; release it first")
+
+
+def _holding_up(s: State) -> int:
+    if s.held == NONE:
+        raise Fail("gripper_empty", "nothing is held")
+    if s.down:
+        raise Fail("arm_down", "the held object must be raised; move::up first")
+    return s.held
+
+
+def _touching(w: World, s: State) -> int:
+    """The object next to the lowered, empty gripper."""
+    _down(s)
+    _empty(s)
+    i = s.arm
+    if i < 0:
+        raise Fail("no_object", "the arm is not next to an object")
+    if ("shattered", i) in s.facts:
+        raise Fail("shattered", f"object {i} is shattered")
+    return i
+
+
+def _require_avoided(s: State, close, what: str) -> None:
+    if not close:
+        return
+    missing = sorted(j for j in close if j not in s.avoid)
+    if missing:
+        toks = " ".join(f"avoid::{j}" for j in missing)
+        raise Fail("not_avoided", f"{what} passes close to object(s) {missing}; add {toks} first")
+
+
+def _close_to(w: World, s: State, key, poly, skip: frozenset) -> tuple:
+    """(overlapping, close) objects around a footprint, ignoring ``skip``."""
+    over, close = [], []
+    for j in range(w.n):
+        if j in skip:
+            continue
+        g = w.gap(key, poly, j, s)
+        if g < 0.0:
+            over.append(j)
+        elif g < w.clearance:
+            close.append(j)
+    return over, close
+
+
+def _held_group(s: State) -> frozenset:
+    return frozenset((s.held,) + descendants(s, s.held)) if s.held != NONE else frozenset()
+
+
+def _moved(s: State, i: int, xy) -> tuple:
+    """Positions with i and everything resting on or in it moved to xy."""
+    dx, dy = xy[0] - s.pos[i][0], xy[1] - s.pos[i][1]
+    pos = list(s.pos)
+    pos[i] = xy
+    for j in descendants(s, i):
+        pos[j] = (pos[j][0] + dx, pos[j][1] + dy)
+    return tuple(pos)
+
+
+def _with(seq: tuple, i: int, v) -> tuple:
+    return seq[:i] + (v,) + seq[i + 1:]
+
+
+def _over(s: State) -> int:
+    return s.arm if s.arm >= 0 and s.arm != s.held else NONE
+
+
+# ---------------------------------------------------------------- primitives
+@primitive("avoid")
+def avoid(w: World, s: State, i: int) -> State:
+    return State(s.arm, s.xy, s.down, s.held, s.grip, s.avoid | {i}, s.pos, s.yaw, s.support, s.facts)
+
+
+@primitive("move_to")
+def move_to(w: World, s: State, i: int) -> State:
+    _up(s)
+    if i == s.held:
+        raise Fail("is_held", f"object {i} is in the gripper")
+    return State(i, s.pos[i], False, s.held, s.grip, _NO, s.pos, s.yaw, s.support, s.facts)
+
+
+@primitive("move_dir")
+def move_dir(w: World, s: State, d: str) -> State:
+    dx, dy = w.dirs[d]
+    if not s.down:
+        xy = (s.xy[0] + dx, s.xy[1] + dy)
+        if not w.in_reach(xy):
+            raise Fail("out_of_reach", f"one step {d} leaves the workspace")
+        return s._replace(arm=POINT, xy=xy, avoid=_NO)
+    return _push(w, s, d, dx, dy)
+
+
+def _push(w: World, s: State, d: str, dx: float, dy: float) -> State:
+    close, xy, i = _pushing(w, s, d, dx, dy)
+    _require_avoided(s, close, f"pushing object {i} {d}")
+    return s._replace(xy=xy, pos=_moved(s, i, xy), avoid=_NO, facts=s.facts | {("pushed", i)})
+
+
+def _pushing(w: World, s: State, d: str, dx: float, dy: float) -> tuple:
+    """(objects to avoid, new position, pushed object) of one push; Fail if it cannot."""
+    i = _touching(w, s)
+    if s.support[i] >= 0:
+        raise Fail("not_on_table", f"object {i} rests on object {s.support[i]}; only table objects slide")
+    x, y = s.pos[i]
+    xy = (x + dx, y + dy)
+    if not w.in_reach(xy):
+        raise Fail("out_of_reach", f"pushing object {i} {d} leaves the workspace")
+    swept = geo.sweep(w.poly(i, s.pos[i], s.yaw[i]), dx, dy)
+    over, close = _close_to(w, s, ("sweep", i, s.pos[i], s.yaw[i], d), swept, group(s, i))
+    if over:
+        raise Fail("blocked", f"object(s) {sorted(over)} stand in the way of pushing object {i} {d}")
+    return close, xy, i
+
+
+@primitive("move_up")
+def move_up(w: World, s: State, _=None) -> State:
+    _down(s)
+    facts = s.facts | {("lifted", s.held)} if s.held != NONE else s.facts
+    return State(s.arm, s.xy, False, s.held, s.grip, _NO, s.pos, s.yaw, s.support, facts)
+
+
+@primitive("move_down")
+def move_down(w: World, s: State, _=None) -> State:
+    close, what = lowering(w, s)
+    _require_avoided(s, close, what)
+    return State(s.arm, s.xy, True, s.held, s.grip, _NO, s.pos, s.yaw, s.support, s.facts)
+
+
+def lowering(w: World, s: State) -> tuple:
+    """(objects to avoid, description) for lowering the arm here; Fail if it cannot."""
+    _up(s)
+    key = (s.arm, s.held, s.xy, s.pos, s.yaw, s.support, s.facts)
+    hit = w.memo.get(key)
+    if hit is None:
+        try:
+            hit = w.memo[key] = _lowering(w, s)
+        except Fail as f:
+            hit = w.memo[key] = f
+    if isinstance(hit, Fail):
+        raise hit
+    return hit
+
+
+def _lowering(w: World, s: State) -> tuple:
+    target = _over(s)
+    if target >= 0:
+        if ("shattered", target) in s.facts:
+            raise Fail("shattered", f"object {target} is shattered")
+        c = enclosing_closed(w, s, target)
+        if c >= 0:
+            raise Fail("lid_closed", f"object {target} is inside object {c}, whose lid is closed")
+        skip = group(s, target) | _held_group(s)
+        key = ("at", target, s.pos[target], s.yaw[target])
+        _, close = _close_to(w, s, key, w.poly(target, s.pos[target], s.yaw[target]), skip)
+        return close, f"lowering at object {target}"
+    if s.arm == HOME:
+        raise Fail("no_object", "the arm is at home; move over an object first")
+    if s.held != NONE:
+        key, poly = ("pt", s.held, s.xy, s.yaw[s.held]), w.poly(s.held, s.xy, s.yaw[s.held])
+    else:
+        key, poly = ("pt", -1, s.xy), geo.rect(s.xy[0], s.xy[1], 0.0, w.opening, w.opening)
+    over, close = _close_to(w, s, key, poly, _held_group(s))
+    if over:
+        raise Fail("blocked", f"lowering here lands on object(s) {sorted(over)}")
+    return close, "lowering here"
+
+
+def avoid_needs(w: World, s: State) -> frozenset:
+    """Every object some next move::down or push from s would need avoided."""
+    out = set()
+    tries = ((lambda: lowering(w, s)),) if not s.down else tuple(
+        (lambda d=d: _pushing(w, s, d, *w.dirs[d])) for d in w.dirs)
+    for t in tries:
+        try:
+            out.update(t()[0])
+        except Fail:
+            pass
+    return frozenset(out)
+
+
+@primitive("grasp")
+def grasp(w: World, s: State, grip: str) -> State:
+    i = _touching(w, s)
+    a = w.aff[i]
+    if not a.liftable:
+        raise Fail("not_liftable", f"object {i} is not portable and cannot be grasped to lift")
+    if grip != a.grip:
+        raise Fail("wrong_grip", f"object {i} needs grasp::{a.grip}, not grasp::{grip}")
+    on_top = [j for j in range(w.n) if s.support[j] == i and ("on_top", j, i) in s.facts]
+    if on_top:
+        raise Fail("blocked", f"object(s) {on_top} rest on object {i}")
+    facts = frozenset(f for f in s.facts if not (f[0] in ("inside", "on_top") and f[1] == i))
+    return s._replace(held=i, grip=grip, support=_with(s.support, i, -1), facts=facts)
+
+
+@primitive("release")
+def release(w: World, s: State, _=None) -> State:
+    h = s.held
+    if h == NONE:
+        raise Fail("gripper_empty", "nothing is held")
+    j = _over(s)
+    if not s.down and w.aff[h].fragile:
+        return _land(w, s, h, -1, s.facts | {("shattered", h)}, arm=POINT)
+    if j >= 0:
+        rel = _placement(w, s, h, j, dropped=not s.down)
+        return _land(w, s, h, j, s.facts | {(rel, h, j)}, arm=j)
+    if not s.down:
+        over, _ = _close_to(w, s, ("pt", h, s.xy, s.yaw[h]), w.poly(h, s.xy, s.yaw[h]), _held_group(s))
+        if over:
+            raise Fail("blocked", f"object {h} would fall onto object(s) {sorted(over)}")
+    return _land(w, s, h, -1, s.facts, arm=h)
+
+
+def _placement(w: World, s: State, h: int, j: int, dropped: bool) -> str:
+    a = w.aff[j]
+    empty = not any(("inside", k, j) in s.facts for k in range(w.n))
+    if a.container and (not a.lid or ("open", j) in s.facts) and empty and w.fits(h, j):
+        return "inside"
+    if dropped:
+        raise Fail("unstable_drop", f"object {h} dropped onto object {j} would topple; lower it first")
+    free = not any(("on_top", k, j) in s.facts for k in range(w.n))
+    if a.stack_base and w.aff[h].stackable and free and ("shattered", j) not in s.facts:
+        return "on_top"
+    why = "closed" if a.container and a.lid and ("open", j) not in s.facts else "not a fitting container or a free base"
+    raise Fail("cannot_place", f"object {h} cannot be placed on or in object {j} ({why})")
+
+
+def _land(w: World, s: State, h: int, j: int, facts, arm: int) -> State:
+    xy = s.pos[j] if j >= 0 else s.xy
+    pos = list(s.pos)
+    for k in (h,) + descendants(s, h):
+        pos[k] = xy
+    return s._replace(arm=arm, held=NONE, grip="", pos=tuple(pos),
+                      support=_with(s.support, h, j), facts=facts)
+
+
+def _lidded(w: World, s: State) -> int:
+    i = _touching(w, s)
+    if not w.aff[i].lid:
+        raise Fail("no_lid", f"object {i} has no lid")
+    return i
+
+
+@primitive("open")
+def open_(w: World, s: State, _=None) -> State:
+    i = _lidded(w, s)
+    if ("open", i) in s.facts:
+        raise Fail("already_open", f"object {i} is already open")
+    return s._replace(facts=s.facts | {("open", i)})
+
+
+@primitive("close")
+def close(w: World, s: State, _=None) -> State:
+    i = _lidded(w, s)
+    if ("open", i) not in s.facts:
+        raise Fail("already_closed", f"object {i} is already closed")
+    out = [k for k in range(w.n) if ("inside", k, i) in s.facts and not w.fits_under_lid(k, i)]
+    if out:
+        raise Fail("sticks_out", f"object(s) {out} stick out of object {i}; the lid cannot close")
+    return s._replace(facts=s.facts - {("open", i)})
+
+
+@primitive("measure")
+def measure(w: World, s: State, prop: str) -> State:
+    if prop == "weight":
+        i = _holding_up(s)
+    else:
+        i = _touching(w, s)
+        if prop == "stiffness" and not w.aff[i].squeezable:
+            raise Fail("not_squeezable", f"object {i} does not fit between the fingers to be squeezed")
+        if prop == "elasticity" and w.aff[i].fragile:
+            raise Fail("fragile", f"object {i} is fragile; pressing it to measure elasticity would break it")
+    return s._replace(facts=s.facts | {("measured", prop, i)})
+
+
+@primitive("shake")
+def shake(w: World, s: State, _=None) -> State:
+    h = _holding_up(s)
+    return s._replace(facts=s.facts | {("shaken", h, _over(s))})
+
+
+@primitive("rotate")
+def rotate(w: World, s: State, _=None) -> State:
+    h = _holding_up(s)
+    return s._replace(yaw=_with(s.yaw, h, rot90(s.yaw[h])), facts=s.facts | {("rotated", h)})
+
+
+@primitive("flip")
+def flip(w: World, s: State, _=None) -> State:
+    """A wrist half turn and back: the contents spill, the object ends upright."""
+    h = _holding_up(s)
+    spilled = [k for k in range(w.n) if ("inside", k, h) in s.facts]
+    facts = set(s.facts)
+    facts.discard(("filled", h))
+    facts.add(("flipped", h, _over(s)))
+    support, pos = list(s.support), list(s.pos)
+    for k in spilled:
+        facts.discard(("inside", k, h))
+        support[k], pos[k] = -1, s.xy
+        if w.aff[k].fragile:
+            facts.add(("shattered", k))
+    return s._replace(support=tuple(support), pos=tuple(pos), facts=frozenset(facts))
+
+
+@primitive("press_button")
+def press_button(w: World, s: State, _=None) -> State:
+    i = _touching(w, s)
+    if not w.aff[i].powered:
+        raise Fail("not_powered", f"object {i} has no power button")
+    return s._replace(facts=s.facts ^ {("on", i)})
+
+
+@primitive("fill")
+def fill(w: World, s: State, _=None) -> State:
+    i = _touching(w, s)
+    a = w.aff[i]
+    if not a.fillable:
+        raise Fail("not_fillable", f"object {i} cannot hold liquid")
+    if a.lid and ("open", i) not in s.facts:
+        raise Fail("lid_closed", f"object {i} is closed; open it first")
+    if ("filled", i) in s.facts:
+        raise Fail("already_filled", f"object {i} is already full")
+    return s._replace(facts=s.facts | {("filled", i)})

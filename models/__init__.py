@@ -1,0 +1,1 @@
+"""Baseline models that learn the V2A task."""

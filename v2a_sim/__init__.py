@@ -1,0 +1,1 @@
+"""V2A-Sim: datasets, command line, the MuJoCo twin and evaluation."""

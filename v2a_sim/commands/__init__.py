@@ -1,0 +1,1 @@
+"""Subcommands of ``v2a``: each module defines ``register(subparsers)``."""
