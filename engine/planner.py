@@ -15,7 +15,7 @@ from .primitives import PRIMITIVES, Fail, avoid_needs
 from .tokens import DIRS, fmt
 from .world import NONE, World
 
-MAX_DEPTH = 24
+MAX_DEPTH = 40
 MAX_STATES = 200_000
 
 
@@ -87,7 +87,7 @@ def _actions(w: World, s, t, targets, params) -> list:
         if s.held == NONE and s.arm >= 0:
             acts += _touch_actions(w, s, t)
     else:
-        acts += [("move_to", j) for j in targets if j != s.arm and j != s.held]
+        acts += [("move_to", targets[v]) for v in t.visit if targets[v] not in (s.arm, s.held)]
         if "move_dir" in ops and s.held != NONE:
             acts += [("move_dir", d) for d in dirs]
         if s.held != NONE:

@@ -27,15 +27,16 @@ class Task:
     impossible: Callable
     ops: frozenset  # primitives the planner may use beside BASE_OPS
     measure: str = ""  # the one property a measuring task may measure
+    visit: tuple = (0, 1)  # which targets the arm may travel to in a search
 
 
 TASKS: dict = {}
 
 
-def task(id, name, arity=1, params=(), ops=(), measure=""):
+def task(id, name, arity=1, params=(), ops=(), measure="", visit=(0, 1)):
     def deco(done, impossible):
         TASKS[name] = Task(id, name, arity, tuple(params), done, impossible,
-                           BASE_OPS | frozenset(ops), measure)
+                           BASE_OPS | frozenset(ops), measure, tuple(visit[:arity]))
         return TASKS[name]
     return deco
 
@@ -96,11 +97,6 @@ def _validate(t: Task, targets, params: dict, n_objects: int) -> tuple:
 # ---------------------------------------------------------------- state reads
 def held_up(s: State, i: int) -> bool:
     return s.held == i and not s.down
-
-
-def where(s: State, i: int) -> tuple:
-    """Where object i is now: at the arm when held."""
-    return s.xy if s.held == i else s.pos[i]
 
 
 def _shifted(w: World, i: int, d: str) -> tuple:
@@ -175,9 +171,10 @@ task(15, "pick_up_move_over", arity=2, ops=["grasp"])(
     (lambda w, s, t, p: held_up(s, t[0]) and s.arm == t[1]), _LIFT)
 task(16, "push_dir", params=["direction"], ops=["move_dir"])(
     (lambda w, s, t, p: _slid(s, t[0]) and _near(s.pos[t[0]], _shifted(w, t[0], p["direction"]))), _NEVER)
-task(17, "push_towards", arity=2, ops=["move_dir"])(
-    (lambda w, s, t, p: _slid(s, t[0]) and math.dist(s.pos[t[0]], where(s, t[1]))
-     < math.dist(w.initial.pos[t[0]], w.initial.pos[t[1]]) - 1e-6), _NEVER)
+task(17, "push_towards", arity=2, ops=["move_dir"], visit=(0,))(
+    (lambda w, s, t, p: _slid(s, t[0]) and s.pos[t[1]] == w.initial.pos[t[1]]
+     and math.dist(s.pos[t[0]], s.pos[t[1]]) < math.dist(w.initial.pos[t[0]], w.initial.pos[t[1]]) - 1e-6),
+    _NEVER)
 task(18, "stack", arity=2, ops=["grasp", "release"])(
     (lambda w, s, t, p: ("on_top", t[0], t[1]) in s.facts and s.held != t[0]),
     (lambda w, t, p: _LIFT(w, t, p) or (None if w.aff[t[0]].stackable else f"object {t[0]} is not stackable")
