@@ -1,0 +1,36 @@
+"""``v2a evaluate``: the paper's metrics for a predictions file on one split."""
+from __future__ import annotations
+
+from engine.errors import V2AError
+
+from ._common import emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("evaluate", help="score predictions on a split (SR, VSR, ISR, HSR, E_score, A_acc)")
+    p.add_argument("--data", required=True, metavar="DIR", help="dataset directory (v2a generate --out)")
+    p.add_argument("--split", required=True, metavar="S", help="train, val, test or benchmark")
+    p.add_argument("--predictions", required=True, metavar="FILE", help='JSONL of {"id": ..., "plan": [...]}')
+    p.add_argument("--out", metavar="REPORT.md", help="also write the report as a Markdown table")
+    p.add_argument("--plot", metavar="FIG.png", help="also write the per-task bar chart (paper Figure 5)")
+    p.add_argument("--strict", action="store_true",
+                   help="exit 2 if any prediction is missing, unknown, duplicated or malformed")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from v2a_sim.evaluation import data, metrics, report
+
+    split = data.load_split(args.data, args.split)
+    preds = data.load_predictions(args.predictions)
+    r = metrics.evaluate(split, preds)
+    r["predictions"]["file"] = str(args.predictions)
+    bad = metrics.problems(r)
+    if args.strict and bad:
+        raise V2AError("--strict: " + ", ".join(f"{n} {kind}" for kind, n in bad) + " prediction(s)")
+    if args.out:
+        report.write_text(args.out, report.markdown(r))
+    if args.plot:
+        report.plot(r, args.plot)
+    emit(r)
+    return 0
