@@ -50,7 +50,7 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
     except ParseError as e:
         return Verdict(False, False, "parse", e.position if e.position >= 0 else None,
                        e.token or None, str(e), None)
-    s, k, fail = run(w, ops)
+    s, k, fail = _walk(w, toks, ops)
     if fail is not None:
         return Verdict(False, False, fail.code, k, toks[k], f"step {k} ({toks[k]}): {fail.message}", s)
     if t is None:
@@ -59,20 +59,53 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
     return Verdict(done, done, None, None, None, "done" if done else f"the plan ran but {t.name} is not done", s)
 
 
+TRIE_LIMIT = 200_000  # memoised steps per world
+
+
+def _walk(w: World, toks, ops) -> tuple:
+    """run() through the world's prefix trie: plans sharing a prefix share its steps.
+
+    Each trie entry is (state after the step, children, Fail or None); every
+    primitive is a pure function of (world, state, argument), so a memoised
+    step is exactly the step recomputed.
+    """
+    node, s = w.trie, w.initial
+    for k, tok in enumerate(toks):
+        e = node.get(tok)
+        if e is None:
+            op, arg = ops[k]
+            try:
+                e = (PRIMITIVES[op](w, s, arg), {}, None)
+            except Fail as f:
+                e = (s, None, f)
+            if w.trie_size < TRIE_LIMIT:
+                node[tok] = e
+                w.trie_size += 1
+        if e[2] is not None:
+            return s, k, e[2]
+        s, node = e[0], e[1]
+    return s, len(toks), None
+
+
 _PARSED: dict = {}
+_INDEXED = ("move_to", "avoid")
 
 
 def parse_tokens(toks, n: int) -> tuple:
-    """Parse tokens for an n-object scene, memoised per (token, n)."""
+    """Parse tokens for an n-object scene; token forms are memoised, ranges checked each time."""
     out = []
+    get = _PARSED.get
     for k, tok in enumerate(toks):
-        hit = _PARSED.get((tok, n)) if isinstance(tok, str) else None
-        if hit is None:
+        try:
+            hit = get(tok)
+        except TypeError:  # an unhashable "token": let the parser name it
+            hit = None
+        if hit is None or (hit[0] in _INDEXED and hit[1] >= n):
             hit = parse_token(tok, k, n)
             if len(_PARSED) < 100_000:
-                _PARSED[(tok, n)] = hit
+                _PARSED[tok] = hit
         out.append(hit)
-    return tuple(out)
+    return out
 
 
 def _judge_invalid(w: World, t, targets, params) -> Verdict:

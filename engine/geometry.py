@@ -42,6 +42,14 @@ def sweep(poly: Poly, dx: float, dy: float) -> Poly:
     return hull(poly + tuple((x + dx, y + dy) for x, y in poly))
 
 
+def disc(poly: Poly) -> tuple:
+    """(cx, cy, r): a disc around the polygon, centred on its vertex mean."""
+    n = len(poly)
+    cx = sum(p[0] for p in poly) / n
+    cy = sum(p[1] for p in poly) / n
+    return cx, cy, max(math.hypot(x - cx, y - cy) for x, y in poly)
+
+
 def _cross(o, a, b) -> float:
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 

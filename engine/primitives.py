@@ -77,10 +77,11 @@ def _require_avoided(s: State, close, what: str) -> None:
 def _close_to(w: World, s: State, key, poly, skip: frozenset) -> tuple:
     """(overlapping, close) objects around a footprint, ignoring ``skip``."""
     over, close = [], []
+    d = geo.disc(poly)
     for j in range(w.n):
         if j in skip:
             continue
-        g = w.gap(key, poly, j, s)
+        g = w.gap(key, poly, d, j, s)
         if g < 0.0:
             over.append(j)
         elif g < w.clearance:
@@ -150,7 +151,7 @@ def _pushing(w: World, s: State, d: str, dx: float, dy: float) -> tuple:
     xy = (x + dx, y + dy)
     if not w.in_reach(xy):
         raise Fail("out_of_reach", f"pushing object {i} {d} leaves the workspace")
-    swept = geo.sweep(w.poly(i, s.pos[i], s.yaw[i]), dx, dy)
+    swept = w.swept(i, s.pos[i], s.yaw[i], dx, dy)
     over, close = _close_to(w, s, ("sweep", i, s.pos[i], s.yaw[i], d), swept, group(s, i))
     if over:
         raise Fail("blocked", f"object(s) {sorted(over)} stand in the way of pushing object {i} {d}")
@@ -231,9 +232,12 @@ def grasp(w: World, s: State, grip: str) -> State:
         raise Fail("not_liftable", f"object {i} is not portable and cannot be grasped to lift")
     if grip != a.grip:
         raise Fail("wrong_grip", f"object {i} needs grasp::{a.grip}, not grasp::{grip}")
-    on_top = [j for j in range(w.n) if s.support[j] == i and ("on_top", j, i) in s.facts]
-    if on_top:
-        raise Fail("blocked", f"object(s) {on_top} rest on object {i}")
+    if i in s.support:
+        on_top = [j for j in range(w.n) if s.support[j] == i and ("on_top", j, i) in s.facts]
+        if on_top:
+            raise Fail("blocked", f"object(s) {on_top} rest on object {i}")
+    if s.support[i] < 0:
+        return State(s.arm, s.xy, s.down, i, grip, s.avoid, s.pos, s.yaw, s.support, s.facts)
     facts = frozenset(f for f in s.facts if not (f[0] in ("inside", "on_top") and f[1] == i))
     return s._replace(held=i, grip=grip, support=_with(s.support, i, -1), facts=facts)
 

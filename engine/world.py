@@ -39,6 +39,7 @@ class World:
         self.n = len(scene)
         self.aff = tuple(o.aff for o in scene.objects)
         self.ext = tuple(o.bbox for o in scene.objects)
+        self.radius = tuple(math.hypot(e[0], e[1]) / 2.0 for e in self.ext)
         self.clearance = k["gripper_clearance_m"]
         self.step = k["push_step_m"]
         self.opening = k["gripper_max_opening_m"]
@@ -49,6 +50,7 @@ class World:
         self._poly = {}
         self._gap = {}
         self.memo = {}  # lowering checks by state; a scene sees few distinct ones
+        self.trie, self.trie_size = {}, 0  # the checker's memo of plan prefixes
         pos = tuple((o.x, o.y) for o in scene.objects)
         yaw = tuple(o.yaw for o in scene.objects)
         self.initial = State(HOME, HOME_XY, False, NONE, "", frozenset(), pos, yaw,
@@ -62,11 +64,23 @@ class World:
             p = self._poly[key] = geo.rect(xy[0], xy[1], yaw, ex, ey)
         return p
 
-    def gap(self, a_key, a_poly, j: int, s: State) -> float:
+    def swept(self, i: int, xy, yaw, dx: float, dy: float) -> tuple:
+        key = ("sweep", i, xy, yaw, dx, dy)
+        p = self._poly.get(key)
+        if p is None:
+            p = self._poly[key] = geo.sweep(self.poly(i, xy, yaw), dx, dy)
+        return p
+
+    def gap(self, a_key, a_poly, a_disc, j: int, s: State) -> float:
+        """Footprint gap to object j: exact below the clearance, else a lower bound."""
         key = (a_key, j, s.pos[j], s.yaw[j])
         g = self._gap.get(key)
         if g is None:
-            g = self._gap[key] = geo.gap(a_poly, self.poly(j, s.pos[j], s.yaw[j]))
+            (cx, cy, r), (x, y) = a_disc, s.pos[j]
+            g = math.hypot(x - cx, y - cy) - r - self.radius[j]
+            if g < self.clearance:
+                g = geo.gap(a_poly, self.poly(j, s.pos[j], s.yaw[j]))
+            self._gap[key] = g
         return g
 
     def in_reach(self, xy) -> bool:
