@@ -44,13 +44,16 @@ class Outcome(NamedTuple):
     error: str | None  # the engine's error code for status "error"
 
 
-def judge(split: Split, preds: Predictions) -> tuple:
-    """One Outcome per instruction, in file order, and the parse problems (id, message)."""
+def judge(split: Split, preds: Predictions, reuse_worlds: bool = True) -> tuple:
+    """One Outcome per instruction, in file order, and the parse problems (id, line, message).
+
+    ``reuse_worlds=False`` builds a fresh World per instruction (the benchmark's naive baseline).
+    """
     worlds: dict = {}
     out, unparsable = [], []
     for q in split.instructions:
         hit = preds.plans.get(str(q["id"]))
-        status, ratio, err = _judge_one(split, worlds, q, hit, unparsable)
+        status, ratio, err = _judge_one(split, worlds if reuse_worlds else {}, q, hit, unparsable)
         out.append(Outcome(str(q["id"]), int(q.get("task_id", 0)), str(q["task"]),
                            int(q["template_id"]), bool(q["valid"]), status, ratio, err))
     return out, unparsable
@@ -197,9 +200,9 @@ def _listed(items: list) -> dict:
     return {"count": len(items), "first": items[:FIRST]}
 
 
-def evaluate(split: Split, preds: Predictions) -> dict:
+def evaluate(split: Split, preds: Predictions, reuse_worlds: bool = True) -> dict:
     """The full report as a JSON-ready dict."""
-    outcomes, unparsable = judge(split, preds)
+    outcomes, unparsable = judge(split, preds, reuse_worlds)
     t = tally(outcomes)
     status = Counter(o.status for o in outcomes)
     errors = Counter(o.error for o in outcomes if o.error)
