@@ -84,7 +84,7 @@ def test_no_shorter_plan_exists_quick(name):
 @pytest.mark.parametrize("name", [n for n in ORDERED if not _oracle_case(n, 0)[4]])
 def test_no_shorter_plan_exists_long(name):
     w, tg, p, plan, _ = _oracle_case(name, 0)
-    assert shortest_length(w, name, tg, p, len(plan) - 1) is None
+    assert shortest_length(w, name, tg, p, len(plan) - 1, max_states=3_000_000) is None
 
 
 IMPOSSIBLE = {  # (task, target keys) that the spec's table makes impossible
