@@ -27,39 +27,58 @@ from engine.world import World
 
 RANDOM_LENGTH = (3, 10)
 
-# (task, regex) in priority order; the first match wins, pick_up is the fallback.
+# (task, regex) in priority order on the lower-cased text with relation phrases
+# masked; the first match wins, pick_up is the fallback.
 TASK_RULES = (
-    ("hide_in", r"\bhid(e|ing)\b|\bconceal"),
-    ("rotate_put_in", r"\brotat|\bturn .* round"),
-    ("flip_shake_over", r"(\bflip|\bturn .* over|upside).*\bshak|\bshak.*(\bflip|upside)"),
-    ("stack", r"\bstack|\bon top of\b|\bonto\b"),
-    ("push_towards", r"\b(push|slide|shove)\w*\b.*\btowards?\b"),
-    ("push_dir", r"\b(push|slide|shove)"),
-    ("put_in", r"\b(put|place|drop|insert|move)\w*\b.*\b(in|into|inside)\b"),
-    ("pick_up_move_over", r"\b(over|above)\b"),
-    ("pick_up_move_dir", r"\b(pick|lift|raise|grab|take)\w*\b.*\b(move|carry|bring)\w*\b.*"
-                         r"\b(left|right|front|forwards?|behind|back(wards?)?)\b"),
-    ("boil", r"\bboil|\bheat"),
-    ("turn_on", r"\b(turn|switch|power)\w*\b.*\bon\b|\bstart\b|\bactivate"),
-    ("fill", r"\bfill"),
-    ("empty", r"\bempty|\bpour\b.*\bout\b"),
+    ("hide_in", r"\bhid(e|ing)\b|\bconceal|\bclose it\b|\bshut\b"),
+    ("rotate_put_in", r"\brotat|\bturn\b.*\baround\b|\bquarter turn\b"),
+    ("flip_shake_over", r"(\bflip|\bturn\b.*\bover\b|\bupside down\b).*\bshak|\bshak\w*\b.*\bafter flipping\b"),
+    ("stack", r"\bstack|\bon top of\b|\bonto\b|\bset\b.*\bdown on\b"),
+    ("push_towards", r"\b(push|slid|shove|nudge)\w*\b.*\b(towards? (?!the camera)|closer to\b|in the direction of\b)"),
+    ("push_dir", r"\b(push|slid|shove|nudge)"),
+    ("boil", r"\bboil|\bheat|\bfill\b.*\bturn it on\b"),
+    ("fill", r"\bfill|\bpour some\b|\btop up\b"),
+    ("empty", r"\bempty|\bpour\w*\b.*\bout\b|\btip\w*\b.*\bout\b"),
+    ("check_moving_parts", r"\bto hear\b|\bmoving parts?\b|\brattl"),
+    ("put_in", r"\b(put|place|drop|insert|lower|move)\w*\b.*\b(into|inside|in)\b(?! the air)"),
+    ("pick_up_move_over", r"\b(pick|lift|raise|grab|take|carry|hold)\w*\b.*\b(over|above)\b"),
+    ("pick_up_move_dir", r"\b(pick|lift|raise|grab|take)\w*\b.*\b(move|carry|shift|bring)\w*\b"),
+    ("turn_on", r"\b(turn|switch|power)\w*\b.*\b(on|up)\b|\bstart\b|\bactivate"),
     ("shatter", r"\bshatter|\bbreak|\bsmash|\bdestroy"),
     ("check_moving_parts", r"\bmoving parts?\b|\brattl|\bshak"),
-    ("check_other_side", r"\bother side\b|\bunderneath\b|\bbottom\b|\bflip|\bturn\w*\b.*\bover\b"),
-    ("measure_weight", r"\bweigh|\bheav|\bmass\b"),
-    ("measure_stiffness", r"\bstiff|\bsqueez|\bsoft\b|\bhardness\b"),
+    ("check_other_side", r"\bother side\b|\bunderneath\b|\bunderside\b|\bbottom\b|\bflip|\bturn\w*\b.*\bover\b"),
+    ("open", r"\bopen|\blid\b|\buncover"),
+    ("measure_weight", r"\bweigh|\bhow heavy\b|\bmass\b"),
+    ("measure_stiffness", r"\bstiff|\bsqueez|\bhow hard\b|\bhardness\b"),
     ("measure_roughness", r"\brough|\bsmooth|\btexture"),
     ("measure_elasticity", r"\belastic|\bbounc|\bspring"),
-    ("open", r"\bopen|\blid\b"),
 )
-DIRECTION_WORDS = {"left": "left", "right": "right", "front": "front", "forward": "front", "forwards": "front",
-                   "behind": "behind", "back": "behind", "backward": "behind", "backwards": "behind"}
+# Relation phrases of referring expressions, masked before any other rule reads the text.
+RELATION_RX = re.compile(r"\b((to the |on the )?(left|right)( side)? of|in front of|behind|"
+                         r"(nearer|closer) (to )?the camera than|farther from the camera than)\b")
+DIRECTION_RX = (("front", r"\bforwards?\b|\btowards the camera\b|\bto the front\b|\bfront\b"),
+                ("behind", r"\bbackwards?\b|\baway from the camera\b|\bto the back\b|\bbehind\b"),
+                ("left", r"\bleft(wards)?\b"), ("right", r"\bright(wards)?\b"))
+# Words for each category beside its own name (the usual English synonyms), longest matched first.
+SYNONYMS = {"baking_tray": ["oven tray", "tray"], "blender": ["mixer"], "chopping_board": ["cutting board"],
+            "coffee_maker": ["coffee machine"], "food_box": ["food container", "lunch box"],
+            "glass": ["tumbler", "drinking glass"], "mug": ["cup"], "pan": ["frying pan", "skillet"],
+            "plate": ["dish"], "pot": ["saucepan", "cooking pot"], "scissors": ["pair of scissors"],
+            "soda_can": ["drink can", "can"], "thermos": ["vacuum flask", "flask"], "wine_glass": ["stemmed glass"]}
+GENERIC = ("thing", "object", "item")  # "the red one of the mugs": the plural noun names it
+MATERIAL_WORDS = {"porcelain": "ceramic", "wood": "wooden"}
+CONNECTOR_RX = re.compile(r"\b(over|above|towards?|closer to|in the direction of|on top of|onto|on|into|inside|in)\b")
 DEFAULT_CATEGORIES = ("mug", "bowl")  # when the text names fewer objects than the task needs
 PROTO_XY = ((0.45, -0.25), (0.45, 0.25))
 
 
+def masked(text: str) -> str:
+    """Lower-cased text with every relation phrase replaced by ' rel '."""
+    return RELATION_RX.sub(" rel ", text.lower())
+
+
 def guess_task(text: str) -> str:
-    low = text.lower()
+    low = masked(text)
     for name, rx in TASK_RULES:
         if re.search(rx, low):
             return name
@@ -67,37 +86,54 @@ def guess_task(text: str) -> str:
 
 
 def guess_direction(text: str) -> str:
-    words = re.findall(r"[a-z]+", text.lower())
-    hits = [DIRECTION_WORDS[w] for w in words if w in DIRECTION_WORDS]
-    return hits[-1] if hits else "left"  # the move's direction comes last in English
+    """The last direction phrase outside relation phrases (the move's comes last)."""
+    low = masked(text)
+    hits = [(m.start(), d) for d, rx in DIRECTION_RX for m in re.finditer(rx, low)]
+    return max(hits)[1] if hits else "left"
 
 
 @lru_cache(maxsize=1)
 def _nouns() -> tuple:
-    """(regex, category) for every category name, longest first ("wine glass" before "glass")."""
-    cats = cat_mod.load().categories
-    names = sorted(cats, key=lambda c: -len(c))
-    return tuple((re.compile(r"\b" + c.replace("_", r"[ _]") + r"(e?s)?\b"), c) for c in names)
+    """(regex, category or "") for every noun, longest first ("wine glass" before "glass")."""
+    words = [(c.replace("_", " "), c) for c in cat_mod.load().categories]
+    words += [(w, c) for c, ws in SYNONYMS.items() for w in ws] + [(g, "") for g in GENERIC]
+    words.sort(key=lambda wc: -len(wc[0]))
+    return tuple((re.compile(r"\b" + w.replace(" ", r"\s+") + r"(s|es)?\b"), c) for w, c in words) + (
+        (re.compile(r"\bknives\b"), "knife"),)
 
 
-def named_objects(text: str) -> list:
-    """(category, material or "") of each object noun in text order."""
-    low = text.lower()
+def mentions(text: str) -> list:
+    """(start, category or "" for a generic noun, material or "") of each noun, in text order."""
+    low = masked(text)
     mats = cat_mod.load().materials
     spans = []
     for rx, cat in _nouns():
         for m in rx.finditer(low):
             if any(a < m.end() and m.start() < b for a, b, _ in spans):
                 continue
-            after = low[m.end():]
-            if cat == "glass" and any(re.match(r"\s+" + c.replace("_", " "), after) for c in cat_mod.load().categories):
+            if cat == "glass" and any(rx2.match(low, m.end() + 1) for rx2, c2 in _nouns() if c2 != "glass"):
                 continue  # "glass bowl": the material, not the object
             spans.append((m.start(), m.end(), cat))
     out = []
     for a, _, cat in sorted(spans):
-        before = re.findall(r"[a-z]+", low[max(0, a - 40):a])
-        out.append((cat, next((w for w in reversed(before[-3:]) if w in mats), "")))
+        before = re.findall(r"[a-z]+", low[max(0, a - 40):a])[-3:]
+        mat = next((MATERIAL_WORDS.get(w, w) for w in reversed(before) if MATERIAL_WORDS.get(w, w) in mats), "")
+        out.append((a, cat, mat))
     return out
+
+
+def named_objects(text: str, arity: int = 2) -> list:
+    """(category, material) of the targets: the first noun, and the first after the connector."""
+    ms = mentions(text)
+    if not ms:
+        return []
+    first = [ms[0]]
+    if arity > 1:
+        low = masked(text)
+        c = CONNECTOR_RX.search(low, ms[0][0] + 1)
+        later = [m for m in ms if c and m[0] > c.start()]
+        first.append(later[0] if later else ms[-1] if len(ms) > 1 else ("", "", ""))
+    return [(cat, mat) for _, cat, mat in first]
 
 
 def _proto_object(cat_name: str, material: str, xy) -> dict:
@@ -123,9 +159,10 @@ def prototype_plan(task: str, objects: tuple, direction: str) -> tuple:
 
 def blind_prior(text: str) -> list:
     task = guess_task(text)
-    objs = named_objects(text)[:2]
-    objs += [(c, "") for c in DEFAULT_CATEGORIES[len(objs):]]
-    if objs[0][0] == objs[1][0]:
+    objs = named_objects(text)
+    objs += [("", "")] * (2 - len(objs))
+    objs = [(c or DEFAULT_CATEGORIES[k], m if c else "") for k, (c, m) in enumerate(objs)]
+    if objs[0][0] == objs[1][0]:  # the prototype scene holds one instance per category
         objs[1] = (DEFAULT_CATEGORIES[1] if objs[0][0] != DEFAULT_CATEGORIES[1] else DEFAULT_CATEGORIES[0], "")
     return list(prototype_plan(task, tuple(objs), guess_direction(text)))
 
