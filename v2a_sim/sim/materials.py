@@ -1,0 +1,54 @@
+"""Per-material contact physics and per-colour looks of the twin's objects.
+
+The catalogue's hidden values become MuJoCo contact parameters, so the
+measuring primitives read physical quantities:
+- roughness  -> sliding friction coefficient mu (object geoms have priority 1,
+  so contacts with the table, fingers and suction cup use the object's mu);
+- stiffness  -> contact time constant: log-linear from 0.010 s (rubber, 4) to
+  0.004 s (metal, 1500; twice the 2 ms step, MuJoCo's stable minimum);
+- elasticity -> damping ratio 1 - 0.7 * elasticity (rubber bounces, glass not).
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+STIFF_LO, STIFF_HI = 4.0, 1500.0
+TC_SOFT, TC_HARD = 0.010, 0.004
+SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
+NAMED_RGB = {"black": (25, 25, 28), "white": (235, 235, 232), "gray": (128, 128, 132),
+             "metallic": (185, 188, 195), "transparent": (205, 225, 240)}
+MATERIAL_LOOK = {  # specular, shininess, reflectance, alpha
+    "glass": (0.9, 0.9, 0.0, 0.35), "metal": (0.8, 0.7, 0.0, 1.0), "ceramic": (0.5, 0.6, 0.0, 1.0),
+    "plastic": (0.3, 0.4, 0.0, 1.0), "rubber": (0.05, 0.1, 0.0, 1.0), "wooden": (0.1, 0.2, 0.0, 1.0)}
+
+
+class Contact(NamedTuple):
+    friction: tuple
+    solref: tuple
+    solimp: tuple
+
+
+def contact(aff) -> Contact:
+    """MuJoCo contact parameters of an object from its Affordances."""
+    s = math.log(max(aff.stiffness, STIFF_LO) / STIFF_LO) / math.log(STIFF_HI / STIFF_LO)
+    s = min(max(s, 0.0), 1.0)
+    tc = TC_SOFT - (TC_SOFT - TC_HARD) * s
+    dr = 1.0 - 0.7 * min(max(aff.elasticity, 0.0), 1.0)
+    return Contact((float(aff.roughness), 0.005, 0.0001), (round(tc, 6), round(dr, 6)), SOLIMP)
+
+
+def rgba(colour: str, material: str, palette: dict) -> tuple:
+    rgb = palette.get(colour) or NAMED_RGB.get(colour) or (150, 150, 150)
+    alpha = MATERIAL_LOOK.get(material, MATERIAL_LOOK["plastic"])[3]
+    return tuple(round(c / 255.0, 4) for c in rgb) + (alpha,)
+
+
+def add_material(spec, colour: str, material: str, palette: dict) -> str:
+    """Add (once) and name the MuJoCo material of a colour/material pair."""
+    name = f"mat_{material}_{colour}".replace(" ", "_")
+    if spec.material(name) is None:
+        spec_, shin, refl, _ = MATERIAL_LOOK.get(material, MATERIAL_LOOK["plastic"])
+        spec.add_material(name=name, rgba=list(rgba(colour, material, palette)),
+                          specular=spec_, shininess=shin, reflectance=refl)
+    return name

@@ -1,0 +1,203 @@
+"""One catalogue object as a MuJoCo body with its working parts.
+
+Body ``obj<i>`` (free joint ``obj<i>_free``) at the object's bottom centre and
+yaw, with a visual mesh geom ``obj<i>_visual`` and convex collision hulls
+``obj<i>_collision<k>``; its total mass is the object's mass (``aff.mass_g``),
+split over the root and its parts, never a uniform density.  Parts, by
+category affordance (children, so they never collide with their own object):
+- lid    ``obj<i>_lid`` on hinge ``obj<i>_lid_hinge`` (axis -y at the -x rim,
+  0 = closed, up to 1.9 rad open) with a knob on top;
+- button ``obj<i>_button`` on slide ``obj<i>_button_slide`` (spring, 10 mm
+  travel, switched on past BUTTON_ON_M);
+- liquid ``obj<i>_liquid`` (visual cylinder, empty: zero height and mass; see
+  :func:`set_fill`);
+- rattle ``obj<i>_rattle`` on three slides inside the cavity: a loose mass whose
+  knocks on the joint limits show in the wrist force when shaken.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from . import materials, procedural
+
+LID_FRACTION, RATTLE_FRACTION, BUTTON_KG = 0.10, 0.05, 0.005
+BUTTON_TRAVEL_M, BUTTON_ON_M = 0.010, 0.006
+LIQUID_RGBA = (0.25, 0.45, 0.95, 0.7)
+WATER_KG_M3 = 1000.0
+
+
+class ObjectInfo(NamedTuple):
+    index: int
+    body: str
+    lid_hinge: str | None
+    button_slide: str | None
+    liquid: str | None  # body and geom name
+    rattle: str | None
+    liquid_radius: float
+    liquid_floor: float
+    liquid_max: float
+    mesh_source: str
+
+
+def _inertia(m, ex, ey, ez):
+    return [m * (ey * ey + ez * ez) / 12, m * (ex * ex + ez * ez) / 12, m * (ex * ex + ey * ey) / 12]
+
+
+def _set_mass(body, mass, ex, ey, ez, com_z):
+    body.explicitinertial = True
+    body.mass = float(mass)
+    body.ipos = [0.0, 0.0, float(com_z)]
+    body.inertia = [max(v, 1e-8) for v in _inertia(mass, ex, ey, ez)]
+
+
+def _cavity_x(obj) -> float:
+    ex, ey, _ = obj.bbox
+    return -ex / 2 + min(ex, ey) / 2 if obj.category in ("mug", "pan") else 0.0
+
+
+def _geom(body, cls, **kw):
+    import mujoco
+    kw.setdefault("type", mujoco.mjtGeom.mjGEOM_BOX)
+    return body.add_geom(default=cls, **kw)
+
+
+def _collision_kw(obj):
+    c = materials.contact(obj.aff)
+    return dict(friction=list(c.friction), solref=list(c.solref), solimp=list(c.solimp), priority=1)
+
+
+def _add_lid(spec, body, obj, name, mat, mass):
+    ex, ey, ez = obj.bbox
+    t = procedural.lid_thickness(ez)
+    boxy = obj.category == "food_box"
+    hx, hy = (ex / 2, ey / 2) if boxy else (min(ex, ey) / 2,) * 2
+    b = body.add_body(name=f"{name}_lid", pos=[-hx, 0, ez - t])
+    b.add_joint(name=f"{name}_lid_hinge", type=_jt("HINGE"), axis=[0, -1, 0], range=[0, 1.9],
+                damping=0.02, armature=0.0005)
+    shape = dict(size=[hx, hy, t / 2]) if boxy else dict(type=_gt("CYLINDER"), size=[hx, t / 2, 0])
+    for cls, suffix, extra in ((spec.find_default("visual"), "visual", dict(material=mat)),
+                               (spec.find_default("collision"), "collision", _collision_kw(obj))):
+        _geom(b, cls, name=f"{name}_lid_{suffix}", pos=[hx, 0, t / 2], **shape, **extra)
+        _geom(b, cls, name=f"{name}_lid_knob_{suffix}", size=[0.008, 0.008, 0.006],
+              pos=[hx, 0, t + 0.006], **extra)
+    _set_mass(b, mass, 2 * hx, 2 * hy, t, t / 2)
+    b.ipos = [hx, 0, t / 2]
+    return f"{name}_lid_hinge"
+
+
+def button_pos(obj):
+    ex, ey, ez = obj.bbox
+    if obj.category == "blender":
+        return [0.0, 0.38 * ey, 0.3 * ez]
+    return [0.3 * ex, 0.0, ez]
+
+
+def _add_button(spec, body, obj, name):
+    b = body.add_body(name=f"{name}_button", pos=button_pos(obj))
+    b.add_joint(name=f"{name}_button_slide", type=_jt("SLIDE"), axis=[0, 0, 1],
+                range=[-BUTTON_TRAVEL_M, 0], stiffness=300, springref=0, damping=2, armature=0.001)
+    kw = _collision_kw(obj)
+    _geom(b, spec.find_default("visual"), name=f"{name}_button_visual", size=[0.012, 0.012, 0.005],
+          pos=[0, 0, 0.005], rgba=[0.85, 0.1, 0.1, 1])
+    _geom(b, spec.find_default("collision"), name=f"{name}_button_collision", size=[0.012, 0.012, 0.005],
+          pos=[0, 0, 0.005], **kw)
+    _set_mass(b, BUTTON_KG, 0.024, 0.024, 0.01, 0.005)
+    return f"{name}_button_slide"
+
+
+def liquid_geometry(obj):
+    """(centre x, radius, floor z, max level) of the liquid column of a fillable object."""
+    ex, ey, ez = obj.bbox
+    a = obj.aff
+    if obj.category == "coffee_maker":
+        return 0.2 * ex, 0.25 * min(ex, ey), 0.1 * ez, 0.5 * ez
+    r = 0.45 * a.opening if a.opening > 0 else 0.3 * min(ex, ey)
+    floor = 0.32 * ez if obj.category == "blender" else max(ez - a.depth, 0.06 * ez) + 0.001
+    return _cavity_x(obj), r, floor, max(0.8 * (ez - floor), 0.002)
+
+
+def _add_liquid(spec, body, obj, name):
+    cx, r, floor, _ = liquid_geometry(obj)
+    b = body.add_body(name=f"{name}_liquid", pos=[cx, 0, floor])
+    _geom(b, spec.find_default("visual"), name=f"{name}_liquid", type=_gt("CYLINDER"),
+          size=[r, 1e-4], pos=[0, 0, 1e-4], rgba=[*LIQUID_RGBA[:3], 0.0])
+    return f"{name}_liquid"
+
+
+def _add_rattle(spec, body, obj, name, mass):
+    ex, ey, ez = obj.bbox
+    rr = max(0.0015, 0.1 * min(ex, ey, 2 * ez))
+    b = body.add_body(name=f"{name}_rattle", pos=[_cavity_x(obj), 0, ez / 2])
+    for ax, half in (("x", 0.25 * min(ex, ey) - rr), ("y", 0.25 * min(ex, ey) - rr), ("z", 0.35 * ez - rr)):
+        h = max(half, 1e-4)
+        b.add_joint(name=f"{name}_rattle_{ax}", type=_jt("SLIDE"), axis=[float(ax == c) for c in "xyz"],
+                    range=[-h, h], frictionloss=0.002, damping=0.01)
+    _geom(b, spec.find_default("visual"), name=f"{name}_rattle", type=_gt("SPHERE"), size=[rr, 0, 0],
+          rgba=[0.5, 0.5, 0.5, 1])
+    _set_mass(b, mass, 2 * rr, 2 * rr, 2 * rr, 0.0)
+    return f"{name}_rattle"
+
+
+def _jt(kind):
+    import mujoco
+    return getattr(mujoco.mjtJoint, f"mjJNT_{kind}")
+
+
+def _gt(kind):
+    import mujoco
+    return getattr(mujoco.mjtGeom, f"mjGEOM_{kind}")
+
+
+def _mesh(spec, name, part):
+    spec.add_mesh(name=name, uservert=part.vert.ravel().tolist(), userface=part.face.ravel().tolist())
+
+
+def add(spec, obj, meshes, palette) -> ObjectInfo:
+    """Add scene object ``obj`` (engine SceneObject) with mesh set ``meshes``."""
+    name = f"obj{obj.index}"
+    ex, ey, ez = obj.bbox
+    body = spec.worldbody.add_body(name=name, pos=[obj.x, obj.y, obj.z],
+                                   quat=[math.cos(obj.yaw / 2), 0, 0, math.sin(obj.yaw / 2)])
+    body.add_freejoint(name=f"{name}_free")
+    mat = materials.add_material(spec, obj.colour, obj.material, palette)
+    _mesh(spec, f"{name}_visual", meshes.visual)
+    _geom(body, spec.find_default("visual"), name=f"{name}_visual", type=_gt("MESH"),
+          meshname=f"{name}_visual", material=mat)
+    kw = _collision_kw(obj)
+    for k, hull in enumerate(meshes.hulls):
+        _mesh(spec, f"{name}_hull{k}", hull)
+        _geom(body, spec.find_default("collision"), name=f"{name}_collision{k}", type=_gt("MESH"),
+              meshname=f"{name}_hull{k}", **kw)
+    total, a = obj.aff.mass_g / 1000.0, obj.aff
+    lid = _add_lid(spec, body, obj, name, mat, LID_FRACTION * total) if a.lid else None
+    button = _add_button(spec, body, obj, name) if a.powered else None
+    liquid = _add_liquid(spec, body, obj, name) if a.fillable else None
+    rattle = _add_rattle(spec, body, obj, name, RATTLE_FRACTION * total) if a.moving_parts else None
+    parts = LID_FRACTION * total * bool(lid) + BUTTON_KG * bool(button) + RATTLE_FRACTION * total * bool(rattle)
+    _set_mass(body, max(total - parts, 0.2 * total), ex, ey, ez, 0.4 * ez)
+    _, r, floor, level = liquid_geometry(obj) if liquid else (0, 0.0, 0.0, 0.0)
+    return ObjectInfo(obj.index, name, lid, button, liquid, rattle, r, floor, level, meshes.source)
+
+
+def set_fill(model, info: ObjectInfo, fraction: float) -> float:
+    """Fill a fillable object's liquid column to ``fraction`` of its max level.
+
+    Changes the visible level (geom size, position, alpha) and the liquid body's
+    mass (water); call ``mujoco.mj_setConst(model, data)`` afterwards.  Returns
+    the liquid mass in kg.
+    """
+    if info.liquid is None:
+        raise ValueError(f"object {info.index} is not fillable")
+    f = float(np.clip(fraction, 0.0, 1.0))
+    h = max(f * info.liquid_max, 1e-4)
+    g, b = model.geom(info.liquid), model.body(info.liquid)
+    g.size[1], g.pos[2] = h / 2, h / 2
+    g.rgba[3] = LIQUID_RGBA[3] if f > 0 else 0.0
+    m = WATER_KG_M3 * math.pi * info.liquid_radius ** 2 * h if f > 0 else 0.0
+    b.mass[0] = m
+    b.ipos[:] = [0, 0, h / 2]
+    b.inertia[:] = _inertia(m, 2 * info.liquid_radius, 2 * info.liquid_radius, h)
+    return m
