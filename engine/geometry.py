@@ -50,6 +50,15 @@ def disc(poly: Poly) -> tuple:
     return cx, cy, max(math.hypot(x - cx, y - cy) for x, y in poly)
 
 
+def box_gap(a: Poly, b: Poly) -> float:
+    """Distance between the axis-aligned boxes of two polygons: a lower bound of their gap."""
+    ax, ay = [p[0] for p in a], [p[1] for p in a]
+    bx, by = [p[0] for p in b], [p[1] for p in b]
+    dx = max(0.0, min(bx) - max(ax), min(ax) - max(bx))
+    dy = max(0.0, min(by) - max(ay), min(ay) - max(by))
+    return math.hypot(dx, dy)
+
+
 def _cross(o, a, b) -> float:
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 

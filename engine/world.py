@@ -79,7 +79,10 @@ class World:
             (cx, cy, r), (x, y) = a_disc, s.pos[j]
             g = math.hypot(x - cx, y - cy) - r - self.radius[j]
             if g < self.clearance:
-                g = geo.gap(a_poly, self.poly(j, s.pos[j], s.yaw[j]))
+                b = self.poly(j, s.pos[j], s.yaw[j])
+                g = geo.box_gap(a_poly, b)
+                if g < self.clearance:
+                    g = geo.gap(a_poly, b)
             self._gap[key] = g
         return g
 
