@@ -16,12 +16,20 @@ class Verdict(NamedTuple):
     error: str | None  # None, "parse", or a primitive's failure code
     step: int | None  # 0-based index of the failing token
     token: str | None
-    message: str
+    detail: object  # the primitive's Fail, or the message text
     state: State | None  # final state (the state before the failing step on error)
+
+    @property
+    def message(self) -> str:
+        d = self.detail
+        return f"step {self.step} ({self.token}): {d.message}" if isinstance(d, Fail) else str(d)
 
     def as_dict(self) -> dict:
         return {"success": self.success, "done": self.done, "error": self.error,
                 "step": self.step, "token": self.token, "message": self.message}
+
+
+_NOT_DONE = {name: f"the plan ran but {name} is not done" for name in tasks_mod.TASKS}
 
 
 def run(w: World, ops, state: State | None = None) -> tuple:
@@ -52,11 +60,11 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
                        e.token or None, str(e), None)
     s, k, fail = _walk(w, toks, ops)
     if fail is not None:
-        return Verdict(False, False, fail.code, k, toks[k], f"step {k} ({toks[k]}): {fail.message}", s)
+        return Verdict(False, False, fail.code, k, toks[k], fail, s)
     if t is None:
         return Verdict(True, True, None, None, None, "ran without error", s)
     done = bool(t.done(w, s, targets, params))
-    return Verdict(done, done, None, None, None, "done" if done else f"the plan ran but {t.name} is not done", s)
+    return Verdict(done, done, None, None, None, "done" if done else _NOT_DONE[t.name], s)
 
 
 TRIE_LIMIT = 200_000  # memoised steps per world
@@ -73,7 +81,7 @@ def _walk(w: World, toks, ops) -> tuple:
     for k, tok in enumerate(toks):
         e = node.get(tok)
         if e is None:
-            op, arg = ops[k]
+            op, arg, _ = ops[k]
             try:
                 e = (PRIMITIVES[op](w, s, arg), {}, None)
             except Fail as f:
@@ -91,8 +99,12 @@ _PARSED: dict = {}
 _INDEXED = ("move_to", "avoid")
 
 
-def parse_tokens(toks, n: int) -> tuple:
-    """Parse tokens for an n-object scene; token forms are memoised, ranges checked each time."""
+def parse_tokens(toks, n: int) -> list:
+    """Parse tokens for an n-object scene; token forms are memoised, ranges checked each time.
+
+    The memo maps a token to (op, arg, objects it needs): the third entry is
+    the object index plus one for indexed tokens, so one comparison checks it.
+    """
     out = []
     get = _PARSED.get
     for k, tok in enumerate(toks):
@@ -100,8 +112,9 @@ def parse_tokens(toks, n: int) -> tuple:
             hit = get(tok)
         except TypeError:  # an unhashable "token": let the parser name it
             hit = None
-        if hit is None or (hit[0] in _INDEXED and hit[1] >= n):
-            hit = parse_token(tok, k, n)
+        if hit is None or hit[2] > n:
+            op, arg = parse_token(tok, k, n)
+            hit = (op, arg, arg + 1 if op in _INDEXED else 0)
             if len(_PARSED) < 100_000:
                 _PARSED[tok] = hit
         out.append(hit)

@@ -21,6 +21,12 @@ class Fail(Exception):
         self.code = code
         self.message = message
 
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Fail) and (self.code, self.message) == (other.code, other.message)
+
+    def __hash__(self) -> int:
+        return hash((self.code, self.message))
+
 
 def primitive(op: str):
     def deco(fn):
