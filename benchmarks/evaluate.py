@@ -16,8 +16,10 @@ the best of two runs, alternating, so warm module caches favour neither.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -58,8 +60,10 @@ def dataset(args) -> tuple:
 def timed(root: Path, split: str, pred: Path, reuse: bool) -> tuple:
     """(seconds, report) of load + judge + aggregate, as ``v2a evaluate`` does it in-process."""
     t0 = time.perf_counter()
-    r = metrics.evaluate(data.load_split(root, split), data.load_predictions(pred), reuse_worlds=reuse)
-    return time.perf_counter() - t0, r
+    r = metrics.evaluate_files(root, split, pred, reuse_worlds=reuse)
+    secs = time.perf_counter() - t0
+    gc.collect()  # the garbage of this run is not the next run's to pay for
+    return secs, r
 
 
 def main() -> None:
@@ -69,6 +73,14 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=15000)
     args = ap.parse_args()
     root, source = dataset(args)
+    try:
+        run(args, root, source)
+    finally:
+        if args.data:  # the tiled copy is this run's own
+            shutil.rmtree(root, ignore_errors=True)
+
+
+def run(args, root: Path, source: str) -> None:
     pred = root / f"oracle-{args.split}.jsonl"
     data.write_predictions(pred, baselines.predict("oracle", data.load_split(root, args.split)))
 

@@ -19,11 +19,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from v2a_sim.evaluation import data, metrics, report
+    from v2a_sim.evaluation import metrics, report
 
-    split = data.load_split(args.data, args.split)
-    preds = data.load_predictions(args.predictions)
-    r = metrics.evaluate(split, preds)
+    r = metrics.evaluate_files(args.data, args.split, args.predictions)
     r["predictions"]["file"] = str(args.predictions)
     bad = metrics.problems(r)
     if args.strict and bad:

@@ -40,6 +40,8 @@ def read_jsonl(path: Path, what: str) -> list:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
         raise V2AError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise V2AError(f"{what} {path} is not UTF-8 text") from None
     out = []
     for k, line in enumerate(text.splitlines(), 1):
         if line.strip():

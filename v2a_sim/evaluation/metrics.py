@@ -20,14 +20,16 @@ a rate whose denominator is empty is ``None`` (JSON null).
 """
 from __future__ import annotations
 
+import gc
 from collections import Counter, defaultdict
+from contextlib import contextmanager
 from typing import NamedTuple
 
 from engine import checker, scene as scene_mod, tokens as tok_mod
 from engine.errors import ParseError, V2AError
 from engine.world import World
 
-from .data import Predictions, Split
+from .data import Predictions, Split, load_predictions, load_split
 
 FIRST = 10  # how many ids each issue list shows
 RAN = frozenset({"success", "not_done"})
@@ -227,3 +229,23 @@ def _count(outcomes, valid: bool) -> dict:
 def problems(report: dict) -> list:
     """(kind, count) of every prediction problem in a report; --strict fails on any."""
     return [(k, v["count"]) for k, v in report["issues"].items() if v["count"]]
+
+
+@contextmanager
+def no_gc():
+    """Pause the cyclic garbage collector: reading ~30,000 JSON records and judging them
+    makes only acyclic objects, and collector passes over that heap cost as much as the
+    judging itself (measured by benchmarks/evaluate.py)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def evaluate_files(data_dir, split: str, predictions, reuse_worlds: bool = True) -> dict:
+    """Read the split and the predictions file and evaluate: what ``v2a evaluate`` does."""
+    with no_gc():
+        return evaluate(load_split(data_dir, split), load_predictions(predictions), reuse_worlds)
