@@ -21,8 +21,8 @@ TABLE_CENTRE = (0.45, 0.0)
 TABLE_HALF = (0.60, 0.60, 0.02)  # x from -0.15 to 1.05, y +-0.6, 4 cm thick
 TABLE_HEIGHT = 0.75  # floor at z = -0.75
 # SHOP-VRB-like scene camera: across the table, facing the robot, looking down.
-CAMERA_POS = (1.45, 0.0, 0.90)
-CAMERA_TARGET = (0.42, 0.0, 0.02)
+CAMERA_POS = (1.30, 0.0, 0.80)
+CAMERA_TARGET = (0.45, 0.0, 0.05)
 CAMERA_FOVY = 45.0
 SEG_ARM, SEG_TABLE, SEG_BACKGROUND = 253, 254, 255
 
@@ -71,8 +71,8 @@ def _add_world(spec):
     spec.add_material(name="floor_grey", rgba=[0.42, 0.43, 0.45, 1], specular=0.0)
     vis, col = spec.find_default("visual"), spec.find_default("collision")
     wb = spec.worldbody
-    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05],
-                pos=[0.45, 0, -TABLE_HEIGHT], material="floor_grey", group=0, condim=3)
+    wb.add_geom(default=col, name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05],
+                pos=[0.45, 0, -TABLE_HEIGHT], material="floor_grey", group=0, condim=3)  # seen and solid
     table = wb.add_body(name="table", pos=[*TABLE_CENTRE, 0.0])
     hx, hy, hz = TABLE_HALF
     for cls, sfx in ((vis, "visual"), (col, "collision")):
@@ -115,7 +115,6 @@ def build_spec(scene, mesh_mode: str | None = None):
 
 
 def _labels(model, infos) -> np.ndarray:
-    import mujoco
     lab = np.full(model.ngeom, SEG_TABLE, dtype=np.uint8)
     body_label = np.full(model.nbody, SEG_TABLE, dtype=np.uint8)
     for name in arm.ARM_BODIES:
@@ -125,7 +124,6 @@ def _labels(model, infos) -> np.ndarray:
         body_label[model.body_rootid == root] = info.index
     lab[:] = body_label[model.geom_bodyid]
     lab[model.geom("floor").id] = SEG_BACKGROUND
-    assert mujoco.mjtObj.mjOBJ_GEOM  # geom ids index this table
     return lab
 
 

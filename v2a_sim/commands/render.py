@@ -1,0 +1,91 @@
+"""``v2a render``: images, depth and segmentation masks of scenes from the MuJoCo twin.
+
+``v2a render --scene FILE --out DIR`` writes DIR/rgb.png, DIR/depth.npy and
+DIR/seg.png; ``v2a render --data DIR --split S [--limit N]`` writes
+DIR/S/images/<index>_rgb.png (and _depth.npy, _seg.png) for the scene records
+of DIR/S/scenes.jsonl, skipping scenes whose three files already exist.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from engine.errors import V2AError
+
+from ._common import emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("render", help="render RGB, depth and segmentation of a scene or a dataset split")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--scene", metavar="FILE", help="one scene JSON (ours, SHOP-VRB or MuBlE)")
+    src.add_argument("--data", metavar="DIR", help="dataset directory with DIR/<split>/scenes.jsonl")
+    p.add_argument("--out", metavar="DIR", help="output directory (with --scene)")
+    p.add_argument("--split", metavar="S", help="split to render (with --data)")
+    p.add_argument("--limit", type=int, metavar="N", help="render at most the first N scenes")
+    p.add_argument("--width", type=int, default=480)
+    p.add_argument("--height", type=int, default=320)
+    p.add_argument("--camera", default="scene_cam", help="camera name (scene_cam, top_cam, wrist_cam)")
+    p.add_argument("--meshes", choices=("auto", "pack", "procedural"), default=None,
+                   help="mesh source (default: env V2A_MESHES, else the pack when present)")
+    p.set_defaults(func=run)
+
+
+def _records(path: Path, limit):
+    if not path.is_file():
+        raise V2AError(f"no scene records at {path}")
+    out = []
+    with path.open() as fh:
+        for line_no, line in enumerate(fh):
+            if limit is not None and len(out) >= limit:
+                break
+            if not line.strip():
+                continue
+            try:
+                rec = json.loads(line)
+            except ValueError as exc:
+                raise V2AError(f"{path}:{line_no + 1} is not JSON: {exc}") from None
+            out.append((int(rec.get("index", line_no)) if isinstance(rec, dict) else line_no, rec))
+    return out
+
+
+def _render_split(args, kw) -> dict:
+    from tqdm import tqdm
+
+    from v2a_sim.sim import render as R
+    if not args.split:
+        raise V2AError("--data needs --split S")
+    if args.limit is not None and args.limit < 0:
+        raise V2AError("--limit must be >= 0")
+    split_dir = Path(args.data) / args.split
+    images = split_dir / "images"
+    records = _records(split_dir / "scenes.jsonl", args.limit)
+    done = skipped = 0
+    for index, rec in tqdm(records, desc=f"render {args.split}", unit="scene", disable=None):
+        paths = R.output_paths(images, f"{index}_")
+        if all(p.is_file() for p in paths.values()):
+            skipped += 1
+            continue
+        R.render_scene(rec, images, prefix=f"{index}_", **kw)
+        done += 1
+    return {"split": args.split, "dir": str(images), "scenes": len(records), "rendered": done,
+            "skipped": skipped}
+
+
+def run(args) -> int:
+    if args.width <= 0 or args.height <= 0:
+        raise V2AError("--width and --height must be positive")
+    from v2a_sim.sim import glbackend
+    backend = glbackend.select()
+    kw = dict(width=args.width, height=args.height, camera=args.camera, mesh_mode=args.meshes)
+    if args.scene:
+        if not args.out:
+            raise V2AError("--scene needs --out DIR")
+        from v2a_sim.sim import render as R
+        paths = R.render_scene(Path(args.scene), args.out, **kw)
+        out = {"scene": args.scene, "files": {k: str(v) for k, v in paths.items()}}
+    else:
+        out = _render_split(args, kw)
+    out.update(backend=backend, width=args.width, height=args.height, camera=args.camera)
+    emit(out)
+    return 0

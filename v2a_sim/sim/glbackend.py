@@ -1,0 +1,60 @@
+"""Choose the off-screen OpenGL backend before MuJoCo is imported.
+
+``MUJOCO_GL`` defaults to ``egl``.  When the EGL library cannot be loaded the
+backend falls back to OSMesa (software, slower) and says so once on stderr;
+when neither loads, rendering stops with one line naming what is missing.
+Import this module before ``mujoco`` in any module that renders.
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+import sys
+
+_LIBS = {"egl": ("EGL", "libEGL.so.1"), "osmesa": ("OSMesa", "libOSMesa.so.8")}
+_chosen: str | None = None
+
+
+def _loadable(backend: str) -> bool:
+    name, soname = _LIBS[backend]
+    for cand in (ctypes.util.find_library(name), soname):
+        if cand:
+            try:
+                ctypes.CDLL(cand)
+                return True
+            except OSError:
+                continue
+    return False
+
+
+def select() -> str:
+    """Set MUJOCO_GL/PYOPENGL_PLATFORM for a working backend and return its name."""
+    global _chosen
+    if _chosen:
+        return _chosen
+    want = os.environ.get("MUJOCO_GL", "egl").lower() or "egl"
+    if "mujoco" in sys.modules or want not in _LIBS:
+        _chosen = want  # already decided (mujoco imported) or a non-headless backend
+        return _chosen
+    order = [want] + [b for b in _LIBS if b != want]
+    for backend in order:
+        if _loadable(backend):
+            if backend != want:
+                print(f"v2a: {want} is not available; falling back to MUJOCO_GL={backend} (software, slower)",
+                      file=sys.stderr)
+            os.environ["MUJOCO_GL"] = backend
+            os.environ["PYOPENGL_PLATFORM"] = backend
+            _chosen = backend
+            return backend
+    from engine.errors import V2AError
+    raise V2AError("off-screen rendering needs EGL or OSMesa (libEGL / libOSMesa not found); "
+                   "install libegl1 or libosmesa6, or set MUJOCO_GL")
+
+
+def context_error(exc: BaseException) -> Exception:
+    """A one-line V2AError for a GL context that could not be created."""
+    from engine.errors import V2AError
+    first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+    return V2AError(f"cannot create an off-screen OpenGL context with MUJOCO_GL="
+                    f"{os.environ.get('MUJOCO_GL', '')}: {first}; try MUJOCO_GL=osmesa")
