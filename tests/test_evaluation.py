@@ -176,3 +176,12 @@ def test_synthetic_oracle_and_invalid(tmp_path):
                                                  for i, p in baselines.predict(kind, split)))
         r = metrics.evaluate(split, preds)
         assert (r["VSR"], r["ISR"], r["HSR"]) == want
+
+
+def test_predictions_file_with_bom_crlf_and_blank_lines(tiny, tmp_path):
+    root, gt = tiny
+    p = tmp_path / "p.jsonl"
+    body = "\r\n".join(json.dumps({"id": q, "plan": " ".join(plan)}) for q, plan in gt.items())
+    p.write_bytes(b"\xef\xbb\xbf" + body.encode() + b"\r\n\r\n")
+    r = metrics.evaluate(data.load_split(root, "test"), data.load_predictions(p))
+    assert r["SR"] == 1.0 and r["predictions"]["lines"] == 5

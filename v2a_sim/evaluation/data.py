@@ -137,7 +137,7 @@ class _Unreadable(NamedTuple):
 def load_predictions(path) -> Predictions:
     """Read a predictions JSONL file; only an unreadable *file* is an error."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise V2AError(f"cannot read predictions {path}: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
