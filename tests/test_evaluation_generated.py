@@ -46,3 +46,15 @@ def test_baselines_on_a_generated_split(capsys, generated, tmp_path, split):
     assert scores["random"]["VSR"] < 0.05
     bp = scores["blind-prior"]
     assert 0.0 < bp["VSR"] < 0.5 and bp["ISR"] > 0.3  # blind: some luck on valid ones, priors on invalid
+
+
+def test_validity_labels_agree_with_the_engine(generated):
+    """evaluate trusts the `valid` label for INVALID answers; the engine's own judgement must agree."""
+    from engine import checker, scene as scene_mod
+    from engine.world import World
+    from v2a_sim.evaluation import data
+    split = data.load_split(generated, "test")
+    worlds = {k: World(scene_mod.from_record(rec)) for k, rec in split.scenes.items()}
+    for q in split.instructions:
+        v = checker.check(worlds[q["scene_index"]], ["INVALID"], q["task"], q["targets"], q["params"])
+        assert v.success == (not q["valid"]), q["id"]
