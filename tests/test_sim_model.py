@@ -76,7 +76,7 @@ def test_small_scenes_rest(mode):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("mode", MODES)
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(20))
 def test_generated_scenes_rest(seed, mode):
     assert_at_rest(sc.build(sampler.random_scene(random.Random(100 + seed)), mode))
 
@@ -278,3 +278,39 @@ def test_moving_parts_rattle_when_shaken():
         mujoco.mj_step(m, d)
         moved = max(moved, abs(d.joint(f"{rattle}_y").qpos[0]))
     assert moved > 0.5 * m.jnt_range[jid][1]
+
+
+def test_step_reports_divergence():
+    from engine.errors import SceneError
+    twin = sc.build(single("mug1"), "procedural")
+    m, d = twin.model, sc.home_data(twin)
+    sc.step(m, d, 10)
+    assert d.time == pytest.approx(10 * m.opt.timestep)
+    d.qvel[-1] = np.nan
+    with pytest.raises(SceneError):
+        sc.step(m, d)
+
+
+def test_gl_backend_falls_back_with_one_line():
+    from v2a_sim.sim import glbackend
+    assert glbackend.choose("egl", lambda b: True) == ("egl", "")
+    backend, note = glbackend.choose("egl", lambda b: b == "osmesa")
+    assert backend == "osmesa" and "falling back" in note and "\n" not in note
+    with pytest.raises(V2AError, match="EGL or OSMesa"):
+        glbackend.choose("egl", lambda b: False)
+
+
+@pytest.mark.slow
+def test_generated_dataset_scenes_rest(tmp_path):
+    """Scenes of the dataset generator (when it has landed) build and rest."""
+    import importlib.util
+    import json
+    if importlib.util.find_spec("v2a_sim.commands.generate") is None:
+        pytest.skip("v2a generate has not landed")
+    from v2a_sim.cli import main
+    if main(["generate", "--out", str(tmp_path), "--preset", "small", "--seed", "3"]) != 0:
+        pytest.fail("v2a generate --preset small failed")
+    for split in ("train", "benchmark"):
+        lines = (tmp_path / split / "scenes.jsonl").read_text().splitlines()[:8]
+        for line in lines:
+            assert_at_rest(sc.build(json.loads(line)))

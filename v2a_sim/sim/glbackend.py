@@ -28,6 +28,22 @@ def _loadable(backend: str) -> bool:
     return False
 
 
+def choose(want: str, loadable=None) -> tuple:
+    """(backend, note) for a wanted headless backend; note is '' unless it fell back.
+
+    Raises V2AError (one line) when neither EGL nor OSMesa can be loaded.
+    """
+    loadable = loadable or _loadable
+    for backend in [want] + [b for b in _LIBS if b != want]:
+        if loadable(backend):
+            note = "" if backend == want else \
+                f"v2a: {want} is not available; falling back to MUJOCO_GL={backend} (software, slower)"
+            return backend, note
+    from engine.errors import V2AError
+    raise V2AError("off-screen rendering needs EGL or OSMesa (libEGL / libOSMesa not found); "
+                   "install libegl1 or libosmesa6, or set MUJOCO_GL")
+
+
 def select() -> str:
     """Set MUJOCO_GL/PYOPENGL_PLATFORM for a working backend and return its name."""
     global _chosen
@@ -37,19 +53,12 @@ def select() -> str:
     if "mujoco" in sys.modules or want not in _LIBS:
         _chosen = want  # already decided (mujoco imported) or a non-headless backend
         return _chosen
-    order = [want] + [b for b in _LIBS if b != want]
-    for backend in order:
-        if _loadable(backend):
-            if backend != want:
-                print(f"v2a: {want} is not available; falling back to MUJOCO_GL={backend} (software, slower)",
-                      file=sys.stderr)
-            os.environ["MUJOCO_GL"] = backend
-            os.environ["PYOPENGL_PLATFORM"] = backend
-            _chosen = backend
-            return backend
-    from engine.errors import V2AError
-    raise V2AError("off-screen rendering needs EGL or OSMesa (libEGL / libOSMesa not found); "
-                   "install libegl1 or libosmesa6, or set MUJOCO_GL")
+    backend, note = choose(want)
+    if note:
+        print(note, file=sys.stderr)
+    os.environ["MUJOCO_GL"] = os.environ["PYOPENGL_PLATFORM"] = backend
+    _chosen = backend
+    return backend
 
 
 def context_error(exc: BaseException) -> Exception:

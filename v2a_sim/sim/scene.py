@@ -62,6 +62,7 @@ def _add_world(spec):
     import mujoco
     spec.visual.quality.shadowsize = 0
     spec.visual.quality.offsamples = 0
+    spec.visual.quality.numslices, spec.visual.quality.numstacks = 12, 6  # ~20% faster on Mesa
     spec.visual.global_.offwidth, spec.visual.global_.offheight = 1280, 960
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     spec.visual.headlight.diffuse = [0.45, 0.45, 0.45]
@@ -75,10 +76,13 @@ def _add_world(spec):
                 pos=[0.45, 0, -TABLE_HEIGHT], material="floor_grey", group=0, condim=3)  # seen and solid
     table = wb.add_body(name="table", pos=[*TABLE_CENTRE, 0.0])
     hx, hy, hz = TABLE_HALF
-    for cls, sfx in ((vis, "visual"), (col, "collision")):
-        table.add_geom(default=cls, name=f"table_top_{sfx}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                       size=[hx, hy, hz], pos=[0, 0, -hz], material="table_wood",
-                       friction=[0.5, 0.005, 0.0001])
+    table.add_geom(default=vis, name="table_top_visual", type=mujoco.mjtGeom.mjGEOM_BOX,
+                   size=[hx, hy, hz], pos=[0, 0, -hz], material="table_wood")
+    # Collision: a plane at z = 0 (plane-hull contacts cost a fraction of box-hull
+    # ones; planes are infinite for contacts, so an object pushed past the table
+    # edge would not fall - the workspace keeps objects 0.2 m inside the edges).
+    table.add_geom(default=col, name="table_top_collision", type=mujoco.mjtGeom.mjGEOM_PLANE,
+                   size=[hx, hy, 0.01], friction=[0.5, 0.005, 0.0001])
     for k, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
         table.add_geom(default=vis, name=f"table_leg{k}", type=mujoco.mjtGeom.mjGEOM_BOX,
                        size=[0.03, 0.03, (TABLE_HEIGHT - 2 * hz) / 2], material="table_wood",
@@ -146,3 +150,18 @@ def home_data(twin):
     mujoco.mj_resetDataKeyframe(twin.model, data, twin.model.key("home").id)
     mujoco.mj_forward(twin.model, data)
     return data
+
+
+def step(model, data, n: int = 1) -> None:
+    """Advance ``n`` steps; raise SceneError if the simulation diverged.
+
+    MuJoCo resets the data (time back to 0) and warns when qpos, qvel or qacc
+    turn NaN / huge, so a clock that did not advance means divergence; this
+    check costs two attribute reads, not a scan of the state.
+    """
+    import mujoco
+    t = data.time
+    mujoco.mj_step(model, data, n)
+    if data.time < t + 0.5 * n * model.opt.timestep:
+        from engine.errors import SceneError
+        raise SceneError(f"simulation diverged after t={t:.3f} s (MuJoCo reset the state)")
