@@ -2,8 +2,8 @@
 
 Supervised: Adam at ``lr`` on the template-uniform subset (``models.data.subset``),
 one pass an epoch in a seeded order; after each epoch the model decodes val
-and the engine scores it (HSR); the best epoch's weights are kept and training
-stops after ``patience`` epochs without a better HSR.
+and the engine scores it (HSR, SR breaking ties); the best epoch's weights are
+kept and training stops after ``patience`` epochs without a better score.
 
 REINFORCE (``text_lstm`` and ``mam``): plans sampled from the policy on all
 of train, judged by the engine (``reward_valid`` for a valid instruction the
@@ -74,7 +74,7 @@ def scores(items: list, plans: list, judge: Judge | None = None) -> dict:
 
 def supervised(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline: float) -> dict:
     opt = torch.optim.Adam(b.net.parameters(), lr=cfg["lr"])
-    best, best_state, since, hist = -1.0, None, 0, []
+    best, best_state, since, hist = (-1.0, -1.0), None, 0, []
     for ep in range(cfg["epochs"]):
         b.net.train()
         t0, total, n = time.time(), 0.0, 0
@@ -89,15 +89,15 @@ def supervised(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline
         hist.append({"epoch": ep + 1, "loss": total / max(1, n), **s, "seconds": round(time.time() - t0, 1)})
         log(f"sup epoch {ep + 1}: loss {total / max(1, n):.4f} val HSR {s['hsr']:.3f} "
             f"(VSR {s['vsr']:.3f} ISR {s['isr']:.3f}) {time.time() - t0:.1f}s")
-        if s["hsr"] > best:
-            best, best_state, since = s["hsr"], copy.deepcopy(b.net.state_dict()), 0
+        if (s["hsr"], s["sr"]) > best:  # SR breaks ties (HSR stays 0 while VSR is 0)
+            best, best_state, since = (s["hsr"], s["sr"]), copy.deepcopy(b.net.state_dict()), 0
         else:
             since += 1
         if since >= cfg["patience"] or time.time() > deadline:
             break
     if best_state is not None:
         b.net.load_state_dict(best_state)
-    return {"history": hist, "best_val_hsr": best}
+    return {"history": hist, "best_val_hsr": best[0], "best_val_sr": best[1]}
 
 
 def reinforce(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline: float) -> dict:
