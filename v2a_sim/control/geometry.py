@@ -1,0 +1,100 @@
+"""Geometry read from the simulated state: footprints, cavities, approach yaws."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+FINGER_SPAN = 0.075  # widest object the open fingers can straddle (m)
+MIN_SQUEEZE_H = 0.015  # catalogue squeeze_min_height_m: pads need this much side
+HAND_HALF_LEN = 0.10  # the hand body reaches 10 cm each way along the finger axis
+
+
+def local_xy(ph, i: int, xy) -> np.ndarray:
+    """xy in object i's frame (yaw only), from its simulated pose."""
+    p, yaw = ph.obj_pos(i), ph.obj_yaw(i)
+    d = np.asarray(xy, float) - p[:2]
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+
+
+def inside_footprint(ph, i: int, xy, margin: float = 0.0, shrink: float = 1.0) -> bool:
+    ex, ey, _ = ph.scene.objects[i].bbox
+    lx, ly = local_xy(ph, i, xy)
+    return abs(lx) <= ex * shrink / 2 + margin and abs(ly) <= ey * shrink / 2 + margin
+
+
+def footprint_gap(ph, i: int, j: int) -> float:
+    """Approximate gap between the footprints of i and j (bounding circles of the boxes' axes)."""
+    pi, pj = ph.obj_pos(i)[:2], ph.obj_pos(j)[:2]
+    d = float(np.linalg.norm(pi - pj))
+    return d - _radius_towards(ph, i, pj) - _radius_towards(ph, j, pi)
+
+
+def _radius_towards(ph, i: int, xy) -> float:
+    ex, ey, _ = ph.scene.objects[i].bbox
+    v = local_xy(ph, i, xy)
+    n = float(np.linalg.norm(v))
+    if n < 1e-9:
+        return 0.0
+    ux, uy = abs(v[0]) / n, abs(v[1]) / n
+    t = min((ex / 2) / ux if ux > 1e-9 else 1e9, (ey / 2) / uy if uy > 1e-9 else 1e9)
+    return t
+
+
+def narrow_yaw(ph, i: int) -> tuple:
+    """(yaw of the object's narrow horizontal axis, its width)."""
+    ex, ey, _ = ph.scene.objects[i].bbox
+    yaw = ph.obj_yaw(i)
+    return (yaw, ex) if ex <= ey else (yaw + math.pi / 2, ey)
+
+
+def straddles(ph, i: int) -> bool:
+    """The open fingers can close on object i's sides (narrow enough and tall enough)."""
+    o = ph.scene.objects[i]
+    return min(o.bbox[0], o.bbox[1]) <= FINGER_SPAN and o.bbox[2] >= MIN_SQUEEZE_H
+
+
+def hand_clearance(ph, i: int, yaw: float, others) -> float:
+    """Least distance from the hand's footprint (a 20 x 5 cm bar at yaw over object i) to others."""
+    c = ph.obj_pos(i)[:2]
+    u = np.array([math.cos(yaw), math.sin(yaw)])
+    best = 1e9
+    for j in others:
+        pj = ph.obj_pos(j)[:2]
+        along = float(np.clip(np.dot(pj - c, u), -HAND_HALF_LEN, HAND_HALF_LEN))
+        d = float(np.linalg.norm(pj - (c + along * u))) - _radius_towards(ph, j, c + along * u) - 0.025
+        best = min(best, d)
+    return best
+
+
+def approach_yaw(ph, i: int, avoid) -> float:
+    """Finger yaw for lowering at object i: its narrow axis; turned away from avoided objects.
+
+    With nothing to avoid the controller takes the default (narrow axis, or the
+    table's x axis for a wide object).  With an avoid set it tries yaws in
+    15-degree steps (within 30 degrees of the narrow axis when the object
+    must be straddled) and keeps the one with the most clearance.
+    """
+    base, width = narrow_yaw(ph, i)
+    if not straddles(ph, i):
+        base = 0.0
+    avoid = [j for j in avoid if j != i]
+    if not avoid:
+        return base
+    span = 2 if straddles(ph, i) and width < 0.9 * max(ph.scene.objects[i].bbox[:2]) else 6
+    cands = [base + k * math.pi / 12 for k in range(-span, span + 1)]
+    return max(cands, key=lambda y: (round(hand_clearance(ph, i, y, avoid), 4), -abs(y - base)))
+
+
+def cavity(ph, j: int) -> tuple:
+    """(centre xy, inner radius, floor z, rim z) of container j from its pose and affordances."""
+    from v2a_sim.sim import objects as objects_mod
+    o = ph.scene.objects[j]
+    p = ph.obj_pos(j)
+    a = o.aff
+    cx = getattr(objects_mod, "_cavity_x", lambda _o: 0.0)(o)
+    r = ph.obj_mat(j)
+    centre = p[:2] + r[:2, 0] * cx
+    floor = p[2] + max(o.bbox[2] - a.depth, 0.0)
+    return centre, a.opening / 2.0, floor, p[2] + o.bbox[2]

@@ -1,0 +1,374 @@
+"""Controllers of the hand primitives: grasp, release, measure, shake, rotate, flip, press_button, fill.
+
+Physical models, each read from the simulated state:
+- grips: soft closes with ``SOFT_N`` per finger, hard with ``HARD_N``; an
+  object is held when both finger pads press it (friction does the holding);
+  attach extends the suction cup until it touches and turns the adhesion on.
+- fragility: a glass or ceramic object breaks when a pad presses it harder than
+  ``CRUSH_N`` or when it hits something faster than ``IMPACT_MPS``.
+- weight: the wrist force sensor, held still, against the empty-hand tare.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import geometry as geo
+from . import ik as ik_mod
+from .moves import controller, check_held
+from .physics import G
+from .rig import PhysFail
+
+SOFT_N, HARD_N = 10.0, 70.0
+CRUSH_N = 25.0
+IMPACT_MPS = 1.2
+WEIGHT_TOL = 0.05
+
+
+def _lowered_empty(rig) -> int:
+    if not rig.lowered():
+        raise PhysFail("arm_up", "the hand is at travel height; lower it next to the object first")
+    if rig.held >= 0 and rig.held_now(rig.held):
+        raise PhysFail("gripper_full", f"the gripper holds object {rig.held}")
+    if rig.where < 0:
+        raise PhysFail("no_object", "the hand is not next to an object")
+    if ("shattered", rig.where) in rig.events:
+        raise PhysFail("shattered", f"object {rig.where} is broken")
+    return rig.where
+
+
+def _holding_up(rig) -> int:
+    if rig.held < 0 or not rig.held_now(rig.held):
+        raise PhysFail("gripper_empty", "nothing is held")
+    if rig.lowered():
+        raise PhysFail("arm_down", "the held object is not raised")
+    return rig.held
+
+
+def shatter(rig, i: int, why: str) -> None:
+    if ("shattered", i) not in rig.events:
+        rig.events.append(("shattered", i))
+        rig.notes.append(f"object {i} shattered ({why})")
+
+
+# ---------------------------------------------------------------- grasp / release
+@controller("grasp")
+def grasp(rig, grip: str) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    rig.grip = grip
+    if grip == "attach":
+        ph.set_suction(0.06, on=False)
+        for _ in range(40):
+            rig.tick(1, rig.allowed(i))
+            if ph.cup_touches(i):
+                break
+        ph.set_suction(0.06, on=True)
+        rig.tick(15, rig.allowed(i))
+        if not ph.cup_touches(i):
+            ph.set_suction(0.0, on=False)
+            rig.grip = ""
+            raise PhysFail("no_grip", f"the suction cup found no surface of object {i}")
+    else:
+        force = SOFT_N if grip == "soft" else HARD_N
+        start = ph.finger_opening() / 2
+        for k in range(1, 16):  # close over 0.12 s so the pads meet the object gently
+            ph.set_fingers(start * (1 - k / 15), force)
+            rig.tick(1, rig.allowed(i))
+        held = []
+        for _ in range(15):
+            rig.tick(1, rig.allowed(i))
+            held.append(max(ph.pad_forces(i)))
+        peak = float(np.mean(held[-8:]))
+        if ph.scene.objects[i].aff.fragile and peak > CRUSH_N:
+            shatter(rig, i, f"pad force {peak:.0f} N")
+            raise PhysFail("crushed", f"object {i} broke under a {peak:.0f} N grip")
+        if not rig.held_now(i):
+            ph.set_fingers(0.04)
+            rig.grip = ""
+            raise PhysFail("no_grip", f"the fingers closed without holding object {i}")
+    rig.held = i
+    rig.hold_dz = float(ph.tcp_pos()[2] - ph.obj_pos(i)[2])
+    return {"grip": grip, "pad_n": [round(f, 1) for f in ph.pad_forces(i)]}
+
+
+@controller("release")
+def release(rig, _=None) -> dict:
+    h = rig.held
+    ph = rig.ph
+    if h < 0 or not rig.held_now(h):
+        raise PhysFail("gripper_empty", "nothing is held")
+    raised = not rig.lowered()
+    ph.set_fingers(0.04)
+    ph.set_suction(0.0, on=False)
+    rig.held, rig.grip = -1, ""
+    allowed = rig.allowed(h, rig.where)
+    rig.tick(15, allowed)
+    for _ in range(100):  # wait for a dropped object to land and settle
+        rig.tick(2, allowed)
+        if ph.obj_speed(h) < 0.02:
+            break
+    if raised:
+        rig.notes.append(f"object {h} dropped from {ph.tcp_pos()[2]:.2f} m")
+    return {"rest": np.round(ph.obj_pos(h), 3).tolist(), "upright": round(ph.obj_up(h), 3)}
+
+
+# ---------------------------------------------------------------- measuring
+@controller("measure")
+def measure(rig, prop: str) -> dict:
+    return MEASURES[prop](rig)
+
+
+def weight(rig) -> dict:
+    i = _holding_up(rig)
+    ph = rig.ph
+    rig.tick(40, rig.allowed())
+    fs = []
+    for _ in range(20):
+        rig.tick(1, rig.allowed())
+        fs.append(ph.wrist_force())
+    f = np.mean(fs, axis=0) - rig.tare
+    est, true = float(np.linalg.norm(f)) / G, ph.obj_mass(i)
+    err = abs(est - true) / true
+    check_held(rig, "weighing")
+    rig.measurements[("weight", i)] = est
+    if err > WEIGHT_TOL:
+        raise PhysFail("bad_measurement", f"weight read {est * 1000:.0f} g, true {true * 1000:.0f} g")
+    rig.events.append(("measured", "weight", i))
+    return {"grams": round(est * 1000, 1), "true_grams": round(true * 1000, 1)}
+
+
+def stiffness(rig) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    ph.set_fingers(0.0, 12.0)
+    xs, fs = [], []
+    for _ in range(50):
+        rig.tick(1, rig.allowed(i))
+        pf = ph.pad_forces(i)
+        if pf[0] > 0.2 and pf[1] > 0.2:
+            xs.append(ph.finger_opening())
+            fs.append(pf[0] + pf[1])
+    ph.set_fingers(0.04)
+    rig.tick(15, rig.allowed(i))
+    if len(xs) < 3 or xs[0] - xs[-1] < 1e-5:
+        raise PhysFail("not_squeezable", f"the fingers found no two sides of object {i} to squeeze")
+    k = (fs[-1] - fs[0]) / max((xs[0] - xs[-1]) * 1000.0, 1e-6) / 2.0
+    return _record(rig, "stiffness", i, round(float(k), 3), "n_per_mm")
+
+
+def _record(rig, prop, i, value, unit) -> dict:
+    rig.measurements[(prop, i)] = value
+    rig.events.append(("measured", prop, i))
+    return {prop: value, "unit": unit}
+
+
+def _touch_top(rig, i: int, depth: float) -> list:
+    """Closed fingertip down onto the top of object i (at its centre), ``depth`` past first contact."""
+    ph = rig.ph
+    ph.set_fingers(0.0)
+    c = ph.obj_pos(i)
+    top = c[2] + ph.height[i]
+    rig.line([*ph.tcp_pos()[:2], top + 0.03], allowed=rig.allowed(i), step=0.06)
+    rig.go([c[0], c[1], top + 0.03], allowed=rig.allowed(i))
+    samples, z = [], top + 0.03
+    touched = None
+    while z > c[2] + 0.004:
+        z -= 0.002
+        rig.go([c[0], c[1], z], speed=0.1, allowed=rig.allowed(i), settle=1)
+        fn, ft = ph.contact_forces(i)
+        if fn > 0.3 and touched is None:
+            touched = z
+        if touched is not None:
+            samples.append((float(ph.tcp_pos()[2]), fn, ft))
+            if z < touched - depth:
+                break
+    return samples
+
+
+def roughness(rig) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    samples = _touch_top(rig, i, 0.002)
+    if not samples:
+        raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
+    p = ph.tcp_pos()
+    yaw = ph.obj_yaw(i)
+    d = np.array([math.cos(yaw), math.sin(yaw), 0.0]) * 0.02
+    ratios = []
+    for k in range(1, 9):
+        rig.go(p + d * k / 8, speed=0.05, allowed=rig.allowed(i), settle=1)
+        fn, ft = ph.contact_forces(i)
+        if fn > 0.3:
+            ratios.append(ft / fn)
+    rig.line([*ph.tcp_pos()[:2], p[2] + 0.03], allowed=rig.allowed(i))
+    if len(ratios) < 3:
+        raise PhysFail("no_contact", f"the fingertip lost contact with object {i} while sliding")
+    return _record(rig, "roughness", i, round(float(np.median(ratios)), 3), "friction_coefficient")
+
+
+def elasticity(rig) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    samples = _touch_top(rig, i, 0.003)
+    peak = max((s[1] for s in samples), default=0.0)
+    if not samples:
+        raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
+    if ph.scene.objects[i].aff.fragile and peak > CRUSH_N:
+        shatter(rig, i, f"press force {peak:.0f} N")
+        raise PhysFail("crushed", f"object {i} broke under a {peak:.0f} N press")
+    back = []
+    z0 = ph.tcp_pos()[2]
+    for k in range(1, 6):
+        rig.go([*ph.tcp_pos()[:2], z0 + 0.001 * k], speed=0.1, allowed=rig.allowed(i), settle=1)
+        back.append((float(ph.tcp_pos()[2]), *ph.contact_forces(i)))
+    rig.line([*ph.tcp_pos()[:2], z0 + 0.03], allowed=rig.allowed(i))
+    w_in = _work(samples)
+    w_out = _work(back)
+    e = math.sqrt(min(max(w_out / w_in, 0.0), 1.0)) if w_in > 1e-9 else 0.0
+    return _record(rig, "elasticity", i, round(e, 3), "restitution")
+
+
+def _work(samples) -> float:
+    if len(samples) < 2:
+        return 0.0
+    z = np.array([s[0] for s in samples])
+    f = np.array([s[1] for s in samples])
+    return float(abs(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(z))))
+
+
+MEASURES = {"weight": weight, "stiffness": stiffness, "roughness": roughness, "elasticity": elasticity}
+
+
+# ---------------------------------------------------------------- held-object motions
+@controller("shake")
+def shake(rig, _=None) -> dict:
+    i = _holding_up(rig)
+    ph = rig.ph
+    over = rig.over()
+    p = ph.tcp_pos()
+    mat = ik_mod.down_mat(rig.yaw)
+    qa, qb = rig.solve(p + [0, 0.03, 0], mat), rig.solve(p - [0, 0.03, 0], mat)
+    q0 = rig.q.copy()
+    fz = []
+    n = int(round(0.4 / ph.dt_tick))  # one cycle of 0.4 s
+    for cyc in range(3):
+        for k in range(n):
+            s = math.sin(2 * math.pi * k / n)
+            ph.set_arm_ctrl(q0 + (qa - q0) * max(s, 0) + (qb - q0) * max(-s, 0))
+            rig.tick(1, rig.allowed())
+            fz.append(ph.wrist_force())
+    ph.set_arm_ctrl(q0)
+    rig.tick(10, rig.allowed())
+    check_held(rig, "shaking")
+    rig.events.append(("shaken", i, over))
+    f = np.asarray(fz)
+    return {"over": over, "force_std_n": round(float(f[:, :2].std()), 3)}
+
+
+@controller("rotate")
+def rotate(rig, _=None) -> dict:
+    i = _holding_up(rig)
+    ph = rig.ph
+    y0 = ph.obj_yaw(i)
+    q = rig.q.copy()
+    q[6] += math.pi / 2 if q[6] + math.pi / 2 < ik_mod.LIMITS[6, 1] else -math.pi / 2
+    rig.joint_move(q, 0.6, rig.allowed())
+    rig.tick(10, rig.allowed())
+    rig.yaw = rig._yaw_of(ph.tcp_mat())
+    check_held(rig, "rotating")
+    turned = abs((ph.obj_yaw(i) - y0 + math.pi) % (2 * math.pi) - math.pi)
+    if abs(turned - math.pi / 2) > math.radians(20):
+        raise PhysFail("slip", f"object {i} turned {math.degrees(turned):.0f} deg instead of 90")
+    rig.events.append(("rotated", i))
+    return {"turned_deg": round(math.degrees(turned), 1)}
+
+
+@controller("flip")
+def flip(rig, _=None) -> dict:
+    i = _holding_up(rig)
+    ph = rig.ph
+    over = rig.over()
+    p = ph.tcp_pos() + [0, 0, 0.05]
+    rig.go(p, allowed=rig.allowed())
+    least = 1.0
+    for tilt in list(np.linspace(0.4, math.pi, 7)) + list(np.linspace(math.pi - 0.45, 0.0, 7)):
+        rig.go(p, ik_mod.down_mat(rig.yaw, tilt, "y"), speed=1.0, allowed=rig.allowed(), settle=1)
+        least = min(least, ph.obj_up(i))
+        if ph.obj_up(i) < 0.0:
+            spill(rig, i)
+    rig.tick(10, rig.allowed())
+    check_held(rig, "flipping")
+    if least > -0.5:
+        raise PhysFail("slip", f"object {i} turned only to up-axis {least:.2f}")
+    rig.events.append(("flipped", i, over))
+    return {"over": over, "least_up": round(least, 3)}
+
+
+def spill(rig, i: int) -> None:
+    """The liquid column leaves a container whose opening faces down."""
+    ph = rig.ph
+    if ph.liquid_mass(i) > 0:
+        set_liquid(rig, i, 0.0)
+        rig.notes.append(f"the liquid of object {i} spilled")
+
+
+def set_liquid(rig, i: int, fraction: float) -> None:
+    import mujoco
+    from v2a_sim.sim import objects as objects_mod
+    ph = rig.ph
+    objects_mod.set_fill(ph.model, ph.twin.objects[i], fraction)
+    mujoco.mj_setConst(ph.model, ph.scratch)
+
+
+# ---------------------------------------------------------------- appliances
+@controller("press_button")
+def press_button(rig, _=None) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    b = ph.twin.objects[i].button_slide
+    if not b:
+        raise PhysFail("not_powered", f"object {i} has no button to press")
+    from v2a_sim.sim import objects as objects_mod
+    bpos = ph.data.xpos[ph.model.body(b[:-len("_slide")]).id].copy()
+    ph.set_fingers(0.0)
+    top = bpos[2] + 0.010
+    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], top + 0.04)], allowed=rig.allowed(i))
+    rig.go([bpos[0], bpos[1], top + 0.03], allowed=rig.allowed(i))
+    peak, was = 0.0, rig.switch[i]
+    z = top + 0.03
+    while z > top - 0.012:
+        z -= 0.002
+        rig.go([bpos[0], bpos[1], z], speed=0.1, allowed=rig.allowed(i), settle=1)
+        peak = max(peak, ph.button_travel(i))
+        if peak > objects_mod.BUTTON_ON_M + 0.001:
+            break
+    rig.line([bpos[0], bpos[1], top + 0.04], allowed=rig.allowed(i))
+    if peak < objects_mod.BUTTON_ON_M:
+        raise PhysFail("not_pressed", f"the button of object {i} travelled only {peak * 1000:.1f} mm")
+    rig.switch[i] = not was
+    return {"travel_mm": round(peak * 1000, 2), "on": rig.switch[i]}
+
+
+@controller("fill")
+def fill(rig, _=None) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    info = ph.twin.objects[i]
+    if not info.liquid:
+        raise PhysFail("not_fillable", f"object {i} has no cavity that holds liquid")
+    if info.lid_hinge and ph.lid_angle(i) < 1.0:
+        raise PhysFail("lid_closed", f"the lid of object {i} is closed ({ph.lid_angle(i):.2f} rad)")
+    if ph.obj_up(i) < 0.9:
+        raise PhysFail("not_upright", f"object {i} is not upright")
+    if ph.liquid_mass(i) > 0:
+        raise PhysFail("already_filled", f"object {i} is already full")
+    c, r, _, rim = geo.cavity(ph, i)
+    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
+    rig.go([c[0], c[1], rim + 0.04], allowed=rig.allowed(i))
+    set_liquid(rig, i, 0.8)
+    rig.tick(25, rig.allowed(i))
+    if ph.liquid_mass(i) <= 0 or ph.obj_up(i) < 0.9:
+        raise PhysFail("spilled", f"the liquid did not stay in object {i}")
+    return {"liquid_g": round(ph.liquid_mass(i) * 1000, 1)}

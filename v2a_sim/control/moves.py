@@ -1,0 +1,228 @@
+"""Controllers of the travel primitives: avoid, move_to, move_dir (travel and push), move_up, move_down.
+
+Each is ``controller(rig, arg) -> dict`` (notes for the step record) and raises
+:class:`~v2a_sim.control.rig.PhysFail` when the motion cannot be done or
+went wrong physically.  Preconditions are read from the simulated state
+(tcp height, contacts), never from the symbolic engine.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from engine import catalogue
+from engine.scene import DIRECTIONS
+
+from . import geometry as geo
+from .rig import HOME, POINT, SLOW, PhysFail
+
+CONTROLLERS: dict = {}
+_K = catalogue.load().constants
+STEP = _K["push_step_m"]
+WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
+HOVER = 0.015  # fingertips above an object's top when not straddling it
+PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
+
+
+def controller(op: str):
+    def deco(fn):
+        CONTROLLERS[op] = fn
+        return fn
+    return deco
+
+
+def in_workspace(xy) -> bool:
+    return WS_X[0] <= xy[0] <= WS_X[1] and WS_Y[0] <= xy[1] <= WS_Y[1]
+
+
+def check_held(rig, what: str) -> None:
+    if rig.held >= 0 and not rig.held_now(rig.held):
+        lost = rig.held
+        rig.held, rig.grip = -1, ""
+        raise PhysFail("slip", f"object {lost} slipped out of the gripper during {what}")
+
+
+def rise(rig, allowed) -> None:
+    p = rig.ph.tcp_pos()
+    z = rig.travel_z()
+    if p[2] < z - 0.005:
+        rig.line([p[0], p[1], z], speed=0.8, allowed=allowed, step=0.08)
+
+
+def travel(rig, xy, allowed) -> None:
+    rise(rig, allowed)
+    rig.go([xy[0], xy[1], rig.travel_z()], allowed=allowed)
+    rig.xy = tuple(xy)
+
+
+# ---------------------------------------------------------------- avoid / travel
+@controller("avoid")
+def avoid(rig, i: int) -> dict:
+    rig.avoid = rig.avoid | {i}
+    return {}
+
+
+@controller("move_to")
+def move_to(rig, i: int) -> dict:
+    if rig.lowered():
+        raise PhysFail("arm_down", "the hand is lowered; a horizontal travel would sweep the table")
+    if i == rig.held and rig.held_now(i):
+        raise PhysFail("is_held", f"object {i} is in the gripper")
+    allowed = rig.allowed()
+    travel(rig, rig.ph.obj_pos(i)[:2], allowed)
+    check_held(rig, "travel")
+    rig.where, rig.avoid = i, frozenset()
+    return {"tcp": np.round(rig.ph.tcp_pos(), 3).tolist()}
+
+
+@controller("move_dir")
+def move_dir(rig, d: str) -> dict:
+    u = np.array(DIRECTIONS[d], float)
+    if rig.lowered():
+        return push(rig, d, u)
+    xy = np.asarray(rig.ph.tcp_pos()[:2]) + STEP * u
+    if not in_workspace(xy):
+        raise PhysFail("out_of_reach", f"one step {d} leaves the arm's workspace")
+    travel(rig, xy, rig.allowed())
+    check_held(rig, "travel")
+    rig.where, rig.avoid = POINT, frozenset()
+    return {"tcp": np.round(rig.ph.tcp_pos(), 3).tolist()}
+
+
+@controller("move_up")
+def move_up(rig, _=None) -> dict:
+    if not rig.lowered():
+        raise PhysFail("arm_up", "the hand is already at travel height")
+    rise(rig, rig.allowed(rig.where))
+    rig.tick(10, rig.allowed(rig.where))
+    check_held(rig, "lifting")
+    rig.avoid = frozenset()
+    if rig.held >= 0:
+        lift = rig.ph.obj_pos(rig.held)[2] - rig.start[rig.held][2]
+        if lift < 0.05:
+            raise PhysFail("slip", f"object {rig.held} did not rise with the hand ({lift * 100:.1f} cm)")
+    return {}
+
+
+# ---------------------------------------------------------------- lowering
+@controller("move_down")
+def move_down(rig, _=None) -> dict:
+    if rig.lowered():
+        raise PhysFail("arm_down", "the hand is already lowered")
+    if rig.where == HOME:
+        raise PhysFail("no_object", "the arm is at home; move over an object first")
+    j = rig.where if rig.where >= 0 else -1
+    avoid, rig.avoid = rig.avoid, frozenset()
+    if rig.held >= 0:
+        z = lower_held(rig, j)
+        return {"bottom_z": round(z, 4)}
+    if j < 0:
+        p = rig.ph.tcp_pos()
+        rig.line([p[0], p[1], 0.04], allowed=rig.allowed(), step=0.06)
+        return {}
+    return lower_at(rig, j, avoid)
+
+
+def grasp_height(ph, j: int) -> float:
+    h = ph.height[j]
+    return float(min(max(h / 2.0, h - 0.03, 0.013), h - 0.006) + ph.obj_pos(j)[2])
+
+
+def lower_at(rig, j: int, avoid) -> dict:
+    ph = rig.ph
+    yaw = geo.approach_yaw(ph, j, avoid)
+    straddle = geo.straddles(ph, j) and ph.scene.objects[j].aff.grip != "attach"
+    ph.set_fingers(0.04)
+    rig.turn(yaw, allowed=rig.allowed())
+    c = ph.obj_pos(j)
+    z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
+    p = ph.tcp_pos()
+    rig.go([c[0], c[1], p[2]], allowed=rig.allowed())
+    above = c[2] + ph.height[j] + 0.04
+    if p[2] > above + 0.02:
+        rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1)
+    rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04)
+    return {"yaw": round(rig.yaw, 3), "straddle": straddle}
+
+
+def placement_bottom(rig, j: int) -> float:
+    """Where the held object's bottom should go over j (cavity floor when it is open), or the table."""
+    ph = rig.ph
+    if j < 0:
+        return 0.003
+    a = ph.scene.objects[j].aff
+    if a.container and (not a.lid or ph.lid_angle(j) > 1.0):
+        return geo.cavity(ph, j)[2] + 0.005
+    return ph.obj_pos(j)[2] + ph.height[j] + 0.005
+
+
+def lower_held(rig, j: int) -> float:
+    """Guarded descent with the held object: stop at the placement height or on contact."""
+    ph = rig.ph
+    if j >= 0:
+        c = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
+        rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
+    bottom = placement_bottom(rig, j)
+    goal = bottom + rig.hold_dz
+    f0 = ph.wrist_force()[2]
+    p = ph.tcp_pos()
+    n = max(1, int(math.ceil((p[2] - goal) / 0.01)))
+    for k in range(1, n + 1):
+        rig.go([p[0], p[1], p[2] + (goal - p[2]) * k / n], speed=SLOW, allowed=rig.allowed(j), settle=0)
+        if abs(ph.wrist_force()[2] - f0) > 4.0:
+            break  # the held object met something: stop here
+    rig.tick(5, rig.allowed(j))
+    check_held(rig, "lowering")
+    return float(ph.obj_pos(rig.held)[2])
+
+
+# ---------------------------------------------------------------- push
+def riders(ph, i: int) -> set:
+    """Objects resting on or in object i (off the table, over its footprint)."""
+    return {k for k in range(ph.n) if k != i and ph.obj_pos(k)[2] > 0.004
+            and geo.inside_footprint(ph, i, ph.obj_pos(k)[:2])}
+
+
+def push(rig, d: str, u: np.ndarray) -> dict:
+    ph = rig.ph
+    if rig.held >= 0:
+        raise PhysFail("gripper_full", f"the gripper holds object {rig.held}; pushing would drag it")
+    i = rig.where
+    if i < 0:
+        raise PhysFail("no_object", "the hand is not next to an object")
+    c0 = ph.obj_pos(i)
+    if c0[2] > 0.01:
+        raise PhysFail("not_on_table", f"object {i} does not stand on the table")
+    if not in_workspace(c0[:2] + STEP * u):
+        raise PhysFail("out_of_reach", f"pushing object {i} {d} leaves the workspace")
+    rig.avoid = frozenset()
+    ride = riders(ph, i)
+    allowed = rig.allowed(i, *ride)
+    back = geo._radius_towards(ph, i, c0[:2] - u) + PUSH_GAP
+    h = ph.height[i]
+    start = c0[:2] - u * back
+    zt = max(c0[2] + h + 0.03, ph.tcp_pos()[2])
+    rig.line([*ph.tcp_pos()[:2], zt], allowed=allowed, step=0.06)
+    ph.set_fingers(0.0)
+    yaw = math.atan2(u[1], u[0]) + math.pi / 2  # fingers across the push direction
+    rig.turn(yaw, allowed=allowed)
+    rig.line([start[0], start[1], zt], allowed=allowed, step=0.06)
+    zp = max(0.012, min(h / 2.0, 0.035))
+    rig.line([start[0], start[1], zp], allowed=allowed, step=0.06)
+    end = start + STEP * u
+    p0 = ph.tcp_pos()
+    n = 5
+    for k in range(1, n + 1):
+        rig.go([*(start + (end - start) * k / n), zp], speed=0.15, allowed=allowed, settle=0)
+        hit = ph.object_touches(i) - {-2} - ride
+        if hit:
+            raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
+    rig.tick(15, allowed)
+    moved = ph.obj_pos(i)[:2] - c0[:2]
+    along, side = float(moved @ u), float(abs(moved @ np.array([-u[1], u[0]])))
+    rig.xy = tuple(ph.obj_pos(i)[:2])
+    if not (0.06 <= along <= 0.14 and side <= 0.04):
+        raise PhysFail("push_failed", f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
+    del p0
+    return {"moved_m": [round(along, 4), round(side, 4)]}

@@ -1,0 +1,250 @@
+"""The simulated twin with named read-outs: poses, contacts, joints, sensors.
+
+:class:`Physics` owns one ``MjModel`` (built by :mod:`v2a_sim.sim.scene`, never
+edited there: the few run-time settings the controllers need are applied to
+the compiled model here, see :func:`tune`) and one ``MjData``.  Everything a
+physical verdict reads comes through these methods, so the verdicts can be
+audited in one place: object poses, which object geoms the arm touches, the
+finger pads' contacts and normal forces, the lid hinge angle, the button slide
+travel, the wrist force sensor, the liquid mass.
+"""
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from v2a_sim.sim import arm as arm_mod
+from v2a_sim.sim import scene as scene_mod
+
+G = 9.81
+SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
+
+
+def tune(model) -> None:
+    """Run-time settings of the compiled model (the builder's file stays as it is)."""
+    model.opt.timestep = 0.002
+    model.opt.noslip_iterations = 0
+
+
+class Physics:
+    """One twin in simulation: ids resolved once, read-outs by object index."""
+
+    def __init__(self, twin):
+        self.twin, self.scene = twin, twin.scene
+        self.model = m = twin.model
+        tune(m)
+        self.data = mujoco.MjData(m)
+        self.scratch = mujoco.MjData(m)  # for mj_setConst after a mass change
+        self.n = len(twin.objects)
+        self._ids(m)
+        self.reset()
+
+    # ------------------------------------------------------------ setup
+    def _ids(self, m) -> None:
+        jid = lambda n: m.joint(n).id  # noqa: E731
+        self.arm_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.JOINTS])
+        self.arm_dadr = np.array([m.jnt_dofadr[jid(n)] for n in arm_mod.JOINTS])
+        self.arm_act = np.array([m.actuator(n).id for n in arm_mod.ACTUATORS])
+        self.finger_act = np.array([m.actuator(n).id for n in arm_mod.FINGER_ACTUATORS])
+        self.finger_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.FINGER_JOINTS])
+        self.suction_ext = m.actuator(arm_mod.SUCTION_EXTEND).id
+        self.suction_act = m.actuator(arm_mod.SUCTION).id
+        self.suction_qadr = m.jnt_qposadr[jid(arm_mod.SUCTION_JOINT)]
+        self.tcp = m.site("tcp").id
+        self.suction_site = m.site("suction_site").id
+        self.finger_force0 = m.actuator_forcerange[self.finger_act].copy()
+        sid = m.sensor("wrist_force").id
+        self.force_adr = m.sensor_adr[sid]
+        arm_bodies = {m.body(n).id for n in arm_mod.ARM_BODIES}
+        self.arm_geom = np.isin(m.geom_bodyid, list(arm_bodies))
+        self.pad_geom = (m.geom("left_pad").id, m.geom("right_pad").id)
+        self.cup_geom = m.geom("suction_cup_collision").id
+        self.body_of = [m.body(o.body).id for o in self.twin.objects]
+        # geom -> object index (-1 for arm, table, floor)
+        owner = np.full(m.ngeom, -1, dtype=np.int64)
+        for k, info in enumerate(self.twin.objects):
+            root = m.body(info.body).id
+            owner[np.isin(m.geom_bodyid, np.nonzero(m.body_rootid == root)[0])] = k
+        self.owner = owner
+        self.free_qadr = [m.jnt_qposadr[jid(f"{o.body}_free")] for o in self.twin.objects]
+        self.lid_qadr = [m.jnt_qposadr[jid(o.lid_hinge)] if o.lid_hinge else -1 for o in self.twin.objects]
+        self.button_qadr = [m.jnt_qposadr[jid(o.button_slide)] if o.button_slide else -1
+                            for o in self.twin.objects]
+        self.liquid_body = [m.body(o.liquid).id if o.liquid else -1 for o in self.twin.objects]
+        self.table_geom = m.geom("table_top_collision").id
+        self.height = [float(o.bbox[2]) for o in self.scene.objects]
+
+    def reset(self) -> None:
+        """Home keyframe; run-time model edits (finger force, liquid) undone."""
+        from v2a_sim.sim import objects as objects_mod
+        m, d = self.model, self.data
+        m.actuator_forcerange[self.finger_act] = self.finger_force0
+        for info in self.twin.objects:
+            if info.liquid:
+                objects_mod.set_fill(m, info, 0.0)
+        mujoco.mj_setConst(m, self.scratch)
+        mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+        mujoco.mj_forward(m, d)
+        self.time_steps = 0
+
+    # ------------------------------------------------------------ stepping
+    def step(self, ticks: int = 1) -> bool:
+        """Advance ``ticks`` control ticks; False when the state went non-finite."""
+        mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS * ticks)
+        self.time_steps += SUBSTEPS * ticks
+        return bool(np.isfinite(self.data.qpos[self.arm_qadr[0]]))
+
+    @property
+    def dt_tick(self) -> float:
+        return self.model.opt.timestep * SUBSTEPS
+
+    @property
+    def sim_time(self) -> float:
+        return float(self.data.time)
+
+    def finite(self) -> bool:
+        return bool(np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel)))
+
+    # ------------------------------------------------------------ arm
+    def arm_q(self) -> np.ndarray:
+        return self.data.qpos[self.arm_qadr].copy()
+
+    def set_arm_ctrl(self, q) -> None:
+        self.data.ctrl[self.arm_act] = q
+
+    def set_fingers(self, half_opening: float, force: float | None = None) -> None:
+        """Finger position target (m per finger, 0..0.04) with an optional force limit (N)."""
+        d, m = self.data, self.model
+        d.ctrl[self.finger_act] = float(np.clip(half_opening, 0.0, 0.04))
+        if force is None:
+            m.actuator_forcerange[self.finger_act] = self.finger_force0
+        else:
+            m.actuator_forcerange[self.finger_act] = [[-force, force]] * 2
+
+    def set_suction(self, extend: float, on: bool) -> None:
+        self.data.ctrl[self.suction_ext] = float(np.clip(extend, 0.0, 0.06))
+        self.data.ctrl[self.suction_act] = 1.0 if on else 0.0
+
+    def finger_opening(self) -> float:
+        return float(self.data.qpos[self.finger_qadr].sum())
+
+    def finger_force(self) -> float:
+        """Mean squeeze force of the two finger actuators (N, positive closing)."""
+        return float(-self.data.actuator_force[self.finger_act].mean())
+
+    def tcp_pos(self) -> np.ndarray:
+        return self.data.site_xpos[self.tcp].copy()
+
+    def tcp_mat(self) -> np.ndarray:
+        return self.data.site_xmat[self.tcp].reshape(3, 3).copy()
+
+    def wrist_force(self) -> np.ndarray:
+        """Wrist force sensor in world axes (N): the load the hand puts on the flange."""
+        f = self.data.sensordata[self.force_adr:self.force_adr + 3]
+        return self.data.site_xmat[self.model.site("ft_site").id].reshape(3, 3) @ f
+
+    # ------------------------------------------------------------ objects
+    def obj_pos(self, i: int) -> np.ndarray:
+        return self.data.xpos[self.body_of[i]].copy()
+
+    def obj_mat(self, i: int) -> np.ndarray:
+        return self.data.xmat[self.body_of[i]].reshape(3, 3).copy()
+
+    def obj_yaw(self, i: int) -> float:
+        r = self.obj_mat(i)
+        return math.atan2(r[1, 0], r[0, 0])
+
+    def obj_up(self, i: int) -> float:
+        """z component of the object's up axis (1 upright, -1 upside down)."""
+        return float(self.obj_mat(i)[2, 2])
+
+    def obj_mass(self, i: int) -> float:
+        """Total mass of object i with its parts and liquid (kg)."""
+        return float(self.model.body_subtreemass[self.body_of[i]])
+
+    def obj_vel(self, i: int) -> np.ndarray:
+        a = self.model.jnt_dofadr[self.model.body_jntadr[self.body_of[i]]]
+        return self.data.qvel[a:a + 3].copy()
+
+    def obj_speed(self, i: int) -> float:
+        a = self.model.jnt_dofadr[self.model.body_jntadr[self.body_of[i]]]
+        return float(np.linalg.norm(self.data.qvel[a:a + 3]))
+
+    def lid_angle(self, i: int) -> float:
+        a = self.lid_qadr[i]
+        return float(self.data.qpos[a]) if a >= 0 else 0.0
+
+    def button_travel(self, i: int) -> float:
+        a = self.button_qadr[i]
+        return float(-self.data.qpos[a]) if a >= 0 else 0.0
+
+    def liquid_mass(self, i: int) -> float:
+        b = self.liquid_body[i]
+        return float(self.model.body_mass[b]) if b >= 0 else 0.0
+
+    # ------------------------------------------------------------ contacts
+    def contacts(self):
+        """(geom1, geom2) arrays of the active contacts."""
+        n = self.data.ncon
+        if n == 0:
+            e = np.zeros(0, dtype=np.int64)
+            return e, e
+        g = self.data.contact.geom[:n]
+        return g[:, 0], g[:, 1]
+
+    def arm_touches(self) -> set:
+        """Objects any arm geom is in contact with."""
+        g1, g2 = self.contacts()
+        a1, a2 = self.arm_geom[g1], self.arm_geom[g2]
+        hit = np.concatenate([self.owner[g2[a1]], self.owner[g1[a2]]])
+        return set(int(k) for k in hit if k >= 0)
+
+    def object_touches(self, i: int) -> set:
+        """Other objects that object i's geoms touch (-2 for the table)."""
+        g1, g2 = self.contacts()
+        o1, o2 = self.owner[g1], self.owner[g2]
+        out = set(int(k) for k in np.concatenate([o2[o1 == i], o1[o2 == i]]) if k != i and k >= 0)
+        tab = ((o1 == i) & (g2 == self.table_geom)) | ((o2 == i) & (g1 == self.table_geom))
+        if tab.any():
+            out.add(-2)
+        return out
+
+    def pad_forces(self, i: int) -> tuple:
+        """Normal force (N) of each finger pad on object i (0 without contact)."""
+        d, out = self.data, [0.0, 0.0]
+        f6 = np.zeros(6)
+        for c in range(d.ncon):
+            g1, g2 = d.contact.geom[c]
+            for k, pad in enumerate(self.pad_geom):
+                if (g1 == pad and self.owner[g2] == i) or (g2 == pad and self.owner[g1] == i):
+                    mujoco.mj_contactForce(self.model, d, c, f6)
+                    out[k] += abs(f6[0])
+        return tuple(out)
+
+    def cup_touches(self, i: int) -> bool:
+        g1, g2 = self.contacts()
+        return bool(np.any((g1 == self.cup_geom) & (self.owner[g2] == i))
+                    or np.any((g2 == self.cup_geom) & (self.owner[g1] == i)))
+
+    def contact_forces(self, i: int) -> np.ndarray:
+        """Sum of (normal, tangential) contact forces between the arm and object i."""
+        d, f6, tot = self.data, np.zeros(6), np.zeros(2)
+        for c in range(d.ncon):
+            g1, g2 = d.contact.geom[c]
+            if (self.arm_geom[g1] and self.owner[g2] == i) or (self.arm_geom[g2] and self.owner[g1] == i):
+                mujoco.mj_contactForce(self.model, d, c, f6)
+                tot += (abs(f6[0]), math.hypot(f6[1], f6[2]))
+        return tot
+
+    # ------------------------------------------------------------ state
+    def snapshot(self) -> np.ndarray:
+        """qpos and qvel concatenated: the state a determinism check compares."""
+        return np.concatenate([self.data.qpos, self.data.qvel]).copy()
+
+
+def new(src, mesh_mode=None) -> Physics:
+    """A Physics on the twin of a scene (record, Scene, path or an already built Twin)."""
+    twin = src if isinstance(src, scene_mod.Twin) else scene_mod.build(src, mesh_mode)
+    return Physics(twin)

@@ -1,0 +1,182 @@
+"""The controller's rig: physics, IK, motion with contact monitoring, and memory.
+
+:class:`Rig` is what every primitive controller works with.  Motion goes
+through :meth:`Rig.go` (IK to a tcp pose, joint targets interpolated over the
+move, contacts watched every control tick) and :meth:`Rig.line` (a straight
+tcp line as a chain of IK waypoints).  A move that touches an object outside
+its allowed set stops at once and raises :class:`PhysFail` ("touched"); an
+unreachable pose raises "unreachable"; each primitive has a tick budget
+(``TIME_LIMIT_S``) past which it raises "timeout"; a non-finite state raises
+"unstable".  Nothing here reads the symbolic engine's state.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import ik as ik_mod
+from .physics import Physics
+
+TIME_LIMIT_S = 6.0  # simulated seconds per primitive
+TRAVEL_Z = 0.30  # tcp height for travel (above every catalogue object)
+SPEED = 1.0  # m/s of the tcp on free travel
+SLOW = 0.4  # m/s near objects
+HOME, POINT = -1, -2
+
+
+class PhysFail(Exception):
+    def __init__(self, code: str, message: str):
+        super().__init__(message)
+        self.code, self.message = code, message
+
+
+def smooth(s: float) -> float:
+    return s * s * (3.0 - 2.0 * s)
+
+
+class Rig:
+    def __init__(self, physics: Physics, recorder=None):
+        self.ph = physics
+        self.ik = ik_mod.IK(physics)
+        self.recorder = recorder
+        self.reset()
+
+    def reset(self) -> None:
+        ph = self.ph
+        ph.reset()
+        self.q = ph.arm_q()  # current joint target
+        self.yaw = self._yaw_of(ph.tcp_mat())
+        self.where = HOME  # HOME, POINT or an object index: where the controller went
+        self.xy = tuple(ph.tcp_pos()[:2])
+        self.avoid = frozenset()
+        self.held, self.grip, self.hold_dz = -1, "", 0.0
+        self.events = []  # physical events: ("shattered", i), ("flipped", i, over), ...
+        self.switch = [False] * ph.n  # latched appliance switches, toggled by button travel
+        self.start = [ph.obj_pos(i) for i in range(ph.n)]
+        self.max_lift = [0.0] * ph.n
+        self.measurements = {}
+        self.notes = []
+        self.fragile = [i for i in range(ph.n) if ph.scene.objects[i].aff.fragile]
+        self._vel = {i: np.zeros(3) for i in self.fragile}
+        self.tare = self._settle_force()
+        self.budget_end = None
+
+    # ------------------------------------------------------------ budget / watch
+    def begin(self) -> None:
+        self.budget_end = self.ph.sim_time + TIME_LIMIT_S
+
+    def _yaw_of(self, mat) -> float:
+        return math.atan2(mat[1, 1], mat[0, 1])
+
+    def tick(self, n: int = 1, allowed=frozenset(), watch: bool = True) -> None:
+        """Step n ticks, watching arm contacts, lift heights and the time budget."""
+        ph = self.ph
+        for _ in range(n):
+            if not ph.step(1) or not ph.finite():
+                raise PhysFail("unstable", "the simulation went non-finite")
+            if self.recorder is not None:
+                self.recorder.maybe(ph)
+            if watch:
+                bad = ph.arm_touches() - allowed
+                if bad:
+                    raise PhysFail("touched", f"the arm touched object(s) {sorted(bad)}")
+            if self.budget_end is not None and ph.sim_time > self.budget_end:
+                raise PhysFail("timeout", f"the primitive ran past {TIME_LIMIT_S:.0f} s")
+            self._impacts()
+        for i in range(ph.n):
+            z = ph.data.xpos[ph.body_of[i]][2] - self.start[i][2]
+            if z > self.max_lift[i]:
+                self.max_lift[i] = z
+
+    def _impacts(self) -> None:
+        """A fragile object that stops faster than IMPACT_MPS in one tick has hit something: it breaks."""
+        from .hands import IMPACT_MPS, shatter
+        for i in self.fragile:
+            v = self.ph.obj_vel(i)
+            dv = float(np.linalg.norm(v - self._vel[i]))
+            if dv > IMPACT_MPS and i != self.held:
+                shatter(self, i, f"velocity change {dv:.1f} m/s in one tick")
+            self._vel[i] = v
+
+    def allowed(self, *extra) -> frozenset:
+        """Objects the arm may touch now: the held one (and what rests in it) and ``extra``."""
+        out = set(k for k in extra if k is not None and k >= 0)
+        if self.held >= 0:
+            out.add(self.held)
+        return frozenset(out)
+
+    # ------------------------------------------------------------ motion
+    def solve(self, pos, mat) -> np.ndarray:
+        r = self.ik.solve(pos, mat, self.q)
+        if not r.ok:
+            r2 = self.ik.solve(pos, mat, ik_mod.REST)
+            r = r2 if r2.pos_err + r2.rot_err < r.pos_err + r.rot_err else r
+        if not r.ok:
+            raise PhysFail("unreachable", f"no arm pose reaches tcp {np.round(pos, 3).tolist()}"
+                           f" (residual {r.pos_err * 1000:.0f} mm)")
+        return r.q
+
+    def joint_move(self, q_goal, duration: float, allowed=frozenset(), watch=True) -> None:
+        q0, ph = self.q.copy(), self.ph
+        n = max(1, int(round(duration / ph.dt_tick)))
+        for k in range(1, n + 1):
+            ph.set_arm_ctrl(q0 + (q_goal - q0) * smooth(k / n))
+            self.tick(1, allowed, watch)
+        self.q = np.asarray(q_goal, float).copy()
+
+    def go(self, pos, mat=None, speed: float = SPEED, allowed=frozenset(), watch=True, settle=4) -> None:
+        """Move the tcp to ``pos`` (orientation ``mat``, default: down at the current yaw)."""
+        mat = ik_mod.down_mat(self.yaw) if mat is None else mat
+        q = self.solve(pos, mat)
+        dist = float(np.linalg.norm(np.asarray(pos) - self.ph.tcp_pos()))
+        dq = float(np.max(np.abs(q - self.q)))
+        self.joint_move(q, max(dist / speed, dq / 4.0, 0.03), allowed, watch)
+        self.tick(settle, allowed, watch)
+
+    def line(self, pos, speed: float = SLOW, allowed=frozenset(), watch=True, step: float = 0.03, mat=None) -> None:
+        """A straight tcp line to ``pos`` through IK waypoints ``step`` apart."""
+        p0 = self.ph.tcp_pos()
+        pos = np.asarray(pos, float)
+        n = max(1, int(math.ceil(np.linalg.norm(pos - p0) / step)))
+        for k in range(1, n + 1):
+            self.go(p0 + (pos - p0) * k / n, mat, speed, allowed, watch, settle=0)
+        self.tick(3, allowed, watch)
+
+    def turn(self, yaw: float, allowed=frozenset()) -> None:
+        """Turn the hand (about the vertical) to a finger yaw, the nearer of yaw and yaw + pi."""
+        cur = self.yaw
+        d = (yaw - cur + math.pi / 2) % math.pi - math.pi / 2
+        self.yaw = cur + d
+        self.go(self.ph.tcp_pos(), ik_mod.down_mat(self.yaw), allowed=allowed)
+
+    # ------------------------------------------------------------ sensing
+    def _settle_force(self) -> np.ndarray:
+        return self.ph.wrist_force()
+
+    def held_now(self, i: int) -> bool:
+        """Object i is held: both pads press it, or the suction cup sticks to it."""
+        if i < 0:
+            return False
+        if self.grip == "attach":
+            return self.ph.cup_touches(i)
+        f = self.ph.pad_forces(i)
+        return f[0] > 0.2 and f[1] > 0.2
+
+    def travel_z(self) -> float:
+        z = TRAVEL_Z
+        if self.held >= 0:
+            z = max(z, max(self.ph.height) + self.hold_dz + 0.05)
+        return z
+
+    def lowered(self) -> bool:
+        return self.ph.tcp_pos()[2] < self.travel_z() - 0.05
+
+    def over(self) -> int:
+        """The object under the hand (its footprint contains the tcp's xy), -1 for none."""
+        from . import geometry
+        p = self.ph.tcp_pos()
+        for i in range(self.ph.n):
+            if i != self.held and geometry.inside_footprint(self.ph, i, p[:2], 0.0):
+                return i
+        return -1
