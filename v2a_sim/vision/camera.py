@@ -1,0 +1,78 @@
+"""The scene camera as a pinhole model: pixels plus depth to table coordinates.
+
+The renderer's ``scene_cam`` (v2a_sim.sim.scene: CAMERA_POS, CAMERA_TARGET,
+CAMERA_FOVY, look-at with world z up) is a MuJoCo camera: it looks along its
+-z axis with +y up, the vertical field of view is ``fovy``, the principal
+point is the image centre and square pixels, so ``f = (H / 2) / tan(fovy / 2)``.
+Depth images hold metres along the view axis (not along the ray), so a pixel
+(u, v) with depth d is, in the camera frame, ``d * ((u + .5 - W/2) / f,
+-(v + .5 - H/2) / f, -1)``.
+
+Object position from a mask (docs/vision.md): the visible surface points of
+an object are its top and the side that faces the camera; the midpoint of
+their x range and the median of their y give the bottom-centre estimate, and
+the attribute network may add a learnt residual.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Camera(NamedTuple):
+    pos: tuple  # (3,) world position
+    rot: tuple  # 3x3 row-major, columns are the camera x, y, z axes in world frame
+    fovy: float  # degrees
+
+
+def scene_camera() -> Camera:
+    """The renderer's scene camera, read from the twin's constants."""
+    from v2a_sim.sim import scene as sim_scene
+    pos = np.asarray(sim_scene.CAMERA_POS, float)
+    f = np.asarray(sim_scene.CAMERA_TARGET, float) - pos
+    f /= np.linalg.norm(f)
+    x = np.cross(f, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(-f, x)
+    rot = np.stack([x, y, -f], 1)
+    return Camera(tuple(pos), tuple(map(tuple, rot)), float(sim_scene.CAMERA_FOVY))
+
+
+def focal(cam: Camera, height: int) -> float:
+    return (height / 2.0) / np.tan(np.radians(cam.fovy) / 2.0)
+
+
+def backproject(cam: Camera, us, vs, depth_values, width: int, height: int) -> np.ndarray:
+    """World points (N, 3) of pixel columns ``us``, rows ``vs`` at the given view depths."""
+    f = focal(cam, height)
+    d = np.asarray(depth_values, float)
+    pc = np.stack([(np.asarray(us) + 0.5 - width / 2.0) / f * d,
+                   -(np.asarray(vs) + 0.5 - height / 2.0) / f * d, -d], 1)
+    return pc @ np.asarray(cam.rot).T + np.asarray(cam.pos)
+
+
+def project(cam: Camera, points, width: int, height: int) -> np.ndarray:
+    """Pixel (u, v) of world points (N, 3) (inverse of :func:`backproject`)."""
+    f = focal(cam, height)
+    pc = (np.asarray(points, float) - np.asarray(cam.pos)) @ np.asarray(cam.rot)
+    d = -pc[:, 2]
+    return np.stack([pc[:, 0] / d * f + width / 2.0 - 0.5, -pc[:, 1] / d * f + height / 2.0 - 0.5], 1)
+
+
+def mask_points(cam: Camera, mask: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    vs, us = np.nonzero(mask)
+    h, w = mask.shape
+    return backproject(cam, us, vs, depth[vs, us], w, h)
+
+
+def position(cam: Camera, mask: np.ndarray, depth: np.ndarray) -> tuple:
+    """(x, y) bottom-centre estimate of the object under ``mask``; (nan, nan) if empty."""
+    if not mask.any():
+        return (float("nan"), float("nan"))
+    p = mask_points(cam, mask, depth)
+    p = p[p[:, 2] > 0.003]  # drop table pixels bleeding into the mask edge
+    if len(p) == 0:
+        p = mask_points(cam, mask, depth)
+    lo, hi = np.percentile(p[:, 0], [2, 98])
+    return (float((lo + hi) / 2.0), float(np.median(p[:, 1])))
