@@ -4,7 +4,8 @@
   a5 -0.0825, d5 0.384, a7 0.088, flange 0.107) and joint limits. Simple capsule
   and box geoms; nothing downloaded. Additions for V2A: a force-limited parallel
   gripper (two position actuators with force limits), a retractable suction cup
-  (slide joint + adhesion actuator) for grasp::attach, a wrist force-torque
+  (slide joint; the vacuum pull is applied by v2a_sim/sim/suction.py as equal
+  and opposite forces while the cup touches an object) for grasp::attach, a wrist force-torque
   sensor at the hand, and named sites (tcp, ft_site, suction_site).
 
   The scene builder (v2a_sim/sim/scene.py) loads this file, adds the table,
@@ -35,7 +36,7 @@
         <position forcerange="-12 12"/>
       </default>
       <default class="finger">
-        <joint type="slide" axis="0 1 0" range="0 0.04" armature="0.01" damping="5"/>
+        <joint type="slide" axis="0 1 0" range="0 0.04" armature="0.1" damping="5"/>
         <position ctrlrange="0 0.04" forcerange="-70 70" kp="2000" kv="40"/>
       </default>
     </default>
@@ -117,7 +118,7 @@
                         <joint name="suction_slide" type="slide" axis="0 0 1" range="0 0.06" damping="2" armature="0.01"/>
                         <geom name="suction_rod_visual" class="visual" type="cylinder" size="0.004 0.02" pos="0 0 -0.01" material="panda_dark"/>
                         <geom name="suction_cup_visual" class="visual" type="cylinder" size="0.012 0.003" pos="0 0 0.009" material="suction_blue"/>
-                        <geom name="suction_cup_collision" class="arm_collision" type="cylinder" size="0.012 0.003" pos="0 0 0.009" margin="0.003" gap="0" friction="1.0 0.02 0.0001"/>
+                        <geom name="suction_cup_collision" class="arm_collision" type="cylinder" size="0.012 0.003" pos="0 0 0.009" margin="0.004" gap="0.004" friction="1.0 0.02 0.0001"/>
                         <site name="suction_site" pos="0 0 0.012" size="0.005" rgba="0 0 1 0.5" group="4"/>
                       </body>
                     </body>
@@ -142,7 +143,6 @@
     <position name="finger_left" class="finger" joint="finger_joint1"/>
     <position name="finger_right" class="finger" joint="finger_joint2"/>
     <position name="suction_extend" joint="suction_slide" kp="300" kv="10" ctrlrange="0 0.06" forcerange="-20 20"/>
-    <adhesion name="suction" body="suction_cup" ctrlrange="0 1" gain="80"/>
   </actuator>
 
   <sensor>
@@ -158,6 +158,6 @@
 
   <keyframe>
     <key name="home" qpos="0 0 0 -1.5708 0 1.5708 -0.7854 0.04 0.04 0"
-         ctrl="0 0 0 -1.5708 0 1.5708 -0.7854 0.04 0.04 0 0"/>
+         ctrl="0 0 0 -1.5708 0 1.5708 -0.7854 0.04 0.04 0"/>
   </keyframe>
 </mujoco>

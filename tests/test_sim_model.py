@@ -120,7 +120,7 @@ def test_arm_kinematics_limits_and_sensors():
     np.testing.assert_allclose(d.site("tcp").xmat.reshape(3, 3)[:, 2], [0, 0, -1], atol=1e-6)
     for j, (lo, hi) in zip(arm.JOINTS, arm.JOINT_LIMITS):
         np.testing.assert_allclose(m.joint(j).range, [lo, hi])
-    for name in arm.ACTUATORS + arm.FINGER_ACTUATORS + (arm.SUCTION_EXTEND, arm.SUCTION):
+    for name in arm.ACTUATORS + arm.FINGER_ACTUATORS + (arm.SUCTION_EXTEND,):
         assert m.actuator(name).id >= 0
     for _ in range(200):
         mujoco.mj_step(m, d)

@@ -6,7 +6,8 @@ force-limited parallel gripper (slide joints ``finger_joint1/2``, position
 actuators ``finger_left``/``finger_right``, 0..0.04 m each, so 0..0.08 m
 opening; force limit +-70 N each, change ``model.actuator_forcerange`` for a
 soft grip), a retractable suction cup (``suction_slide`` driven by
-``suction_extend``, 0..0.06 m; adhesion actuator ``suction`` 0..1, 80 N at 1),
+``suction_extend``, 0..0.06 m; the vacuum pull itself is
+:func:`v2a_sim.sim.suction.apply`, called before each step),
 and a wrist force-torque sensor (``wrist_force``, ``wrist_torque`` at
 ``ft_site`` on the hand: they read the load of hand, fingers and payload).
 Sites: ``tcp`` (between the fingertip pads), ``ft_site``, ``suction_site``.
@@ -22,7 +23,7 @@ JOINTS = tuple(f"joint{i}" for i in range(1, 8))
 ACTUATORS = tuple(f"actuator{i}" for i in range(1, 8))
 FINGER_JOINTS = ("finger_joint1", "finger_joint2")
 FINGER_ACTUATORS = ("finger_left", "finger_right")
-SUCTION_JOINT, SUCTION_EXTEND, SUCTION = "suction_slide", "suction_extend", "suction"
+SUCTION_JOINT, SUCTION_EXTEND = "suction_slide", "suction_extend"
 SITES = {"tcp": "tcp", "ft": "ft_site", "suction": "suction_site"}
 SENSORS = ("wrist_force", "wrist_torque", "tcp_pos", "tcp_quat")
 ARM_BODIES = ("link0", "link1", "link2", "link3", "link4", "link5", "link6", "link7",
@@ -44,8 +45,8 @@ def home_qpos() -> np.ndarray:
 
 
 def home_ctrl() -> np.ndarray:
-    """Controls that hold the home pose (adhesion off)."""
-    return np.concatenate([HOME_ARM, HOME_FINGERS, [HOME_SUCTION, 0.0]])
+    """Controls that hold the home pose (7 joints, 2 fingers, suction cup retracted)."""
+    return np.concatenate([HOME_ARM, HOME_FINGERS, [HOME_SUCTION]])
 
 
 def load_spec():

@@ -70,10 +70,13 @@ def _add_world(spec):
     spec.stat.extent, spec.stat.center = 2.0, [0.45, 0.0, 0.1]
     spec.add_material(name="table_wood", rgba=[0.62, 0.5, 0.38, 1], specular=0.1)
     spec.add_material(name="floor_grey", rgba=[0.42, 0.43, 0.45, 1], specular=0.0)
+    spec.add_material(name="backdrop_grey", rgba=[0.72, 0.74, 0.77, 1], specular=0.0)
     vis, col = spec.find_default("visual"), spec.find_default("collision")
     wb = spec.worldbody
     wb.add_geom(default=col, name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05],
                 pos=[0.45, 0, -TABLE_HEIGHT], material="floor_grey", group=0, condim=3)  # seen and solid
+    wb.add_geom(default=vis, name="backdrop", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 2, 0.05],
+                pos=[-0.9, 0, 0.5], quat=[0.7071068, 0, 0.7071068, 0], material="backdrop_grey")
     table = wb.add_body(name="table", pos=[*TABLE_CENTRE, 0.0])
     hx, hy, hz = TABLE_HALF
     table.add_geom(default=vis, name="table_top_visual", type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -127,7 +130,7 @@ def _labels(model, infos) -> np.ndarray:
         root = model.body(info.body).id
         body_label[model.body_rootid == root] = info.index
     lab[:] = body_label[model.geom_bodyid]
-    lab[model.geom("floor").id] = SEG_BACKGROUND
+    lab[[model.geom("floor").id, model.geom("backdrop").id]] = SEG_BACKGROUND
     return lab
 
 
