@@ -7,6 +7,7 @@ Prints one JSON line.
 from __future__ import annotations
 
 import json
+import os
 import random
 import sys
 import time
@@ -47,7 +48,7 @@ def main() -> None:
         "nbody": m.nbody, "ngeom": m.ngeom, "nv": m.nv, "contacts_at_rest": int(d.ncon),
         "timestep_s": m.opt.timestep, "steps_per_s": round(ours), "bare_steps_per_s": round(bare),
         "ratio": round(bare / ours, 3), "realtime_factor": round(ours * m.opt.timestep, 1),
-        "target": {"steps_per_s": ">=10000"}}))
+        "target": {"steps_per_s": ">=10000"}, "load_avg_1min": round(os.getloadavg()[0], 2)}))
 
 
 if __name__ == "__main__":

@@ -73,6 +73,7 @@ def main() -> None:
         m = measure(twin, data, w, h)
         out.update({f"fps_{w}x{h}": m["fps"], f"bare_fps_{w}x{h}": m["bare_fps"], f"ratio_{w}x{h}": m["ratio"]})
     out["target"] = {"fps_480x320": ">=60", "ratio": "<=1.2"}
+    out["load_avg_1min"] = round(os.getloadavg()[0], 2)  # other processes share the 2 cores
     print(json.dumps(out))
 
 
