@@ -62,6 +62,7 @@ def judge(split: Split, preds: Predictions, reuse_worlds: bool = True) -> tuple:
 
 
 def _judge_one(split: Split, worlds: dict, q: dict, hit, unparsable: list) -> tuple:
+    """(status, ratio, engine error) of one instruction; parse problems go to ``unparsable``."""
     if hit is None:
         return "missing", None, None
     line, plan = hit
@@ -69,28 +70,27 @@ def _judge_one(split: Split, worlds: dict, q: dict, hit, unparsable: list) -> tu
         return "malformed", None, None
     try:
         toks = tok_mod.split(plan)
+        if toks == [tok_mod.INVALID]:
+            return ("said_invalid" if q["valid"] else "success"), None, None
+        w = _world(split, worlds, q)
+        if q["valid"]:
+            return _run_valid(w, q, toks)
+        checker.parse_tokens(toks, w.n)
+        if not toks:
+            raise ParseError("the plan is empty; write INVALID for an impossible instruction")
+        return "planned", None, None
     except ParseError as e:
         unparsable.append((str(q["id"]), line, str(e)))
         return "malformed", None, None
-    if toks == [tok_mod.INVALID]:
-        return ("said_invalid" if q["valid"] else "success"), None, None
-    w = _world(split, worlds, q)
-    if not q["valid"]:
-        try:
-            checker.parse_tokens(toks, w.n)
-            if not toks:
-                raise ParseError("the plan is empty; write INVALID for an impossible instruction")
-        except ParseError as e:
-            unparsable.append((str(q["id"]), line, str(e)))
-            return "malformed", None, None
-        return "planned", None, None
+
+
+def _run_valid(w: World, q: dict, toks: list) -> tuple:
     try:
         v = checker.check(w, toks, q["task"], q["targets"], q["params"])
     except V2AError as e:  # the dataset record, not the prediction, is wrong
         raise V2AError(f"instruction {q['id']}: {e}") from None
     if v.error == "parse":
-        unparsable.append((str(q["id"]), line, v.message))
-        return "malformed", None, None
+        raise ParseError(v.message)
     if v.error:
         return "error", None, v.error
     if not v.success:
