@@ -86,8 +86,8 @@ def _scaled(ms: MeshSet, s: float) -> MeshSet:
 
 
 @lru_cache(maxsize=256)
-def _procedural(category: str, bbox: tuple) -> MeshSet:
-    parts = procedural.build(category, bbox)
+def _procedural(category: str, bbox: tuple, shape: str) -> MeshSet:
+    parts = procedural.build(category, bbox, shape)
     hulls = tuple(Part(v, f) for v, f in parts)
     return MeshSet(Part(*procedural.concatenate(parts)), hulls, "procedural")
 
@@ -103,4 +103,4 @@ def for_object(obj, requested: str | None = None) -> MeshSet:
         ms = load_pack(obj.file, str(root))
         if ms is not None:
             return _scaled(ms, obj.scale_factor)
-    return _procedural(obj.category, tuple(round(float(v), 5) for v in obj.bbox))
+    return _procedural(obj.category, tuple(round(float(v), 5) for v in obj.bbox), obj.shape)

@@ -72,7 +72,7 @@ def _collision_kw(obj):
 def _add_lid(spec, body, obj, name, mat, mass):
     ex, ey, ez = obj.bbox
     t = procedural.lid_thickness(ez)
-    boxy = obj.category == "food_box"
+    boxy = obj.category == "food_box" and obj.shape != "cylindrical"
     hx, hy = (ex / 2, ey / 2) if boxy else (min(ex, ey) / 2,) * 2
     b = body.add_body(name=f"{name}_lid", pos=[-hx, 0, ez - t])
     b.add_joint(name=f"{name}_lid_hinge", type=_jt("HINGE"), axis=[0, -1, 0], range=[0, 1.9],

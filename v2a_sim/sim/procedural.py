@@ -178,9 +178,11 @@ BUILDERS = {
 }
 
 
-def build(category: str, bbox) -> list:
-    """Convex pieces of one object of ``category`` filling ``bbox`` (metres)."""
+def build(category: str, bbox, shape: str = "") -> list:
+    """Convex pieces of one object of ``category`` (and SHOP-VRB ``shape``) filling ``bbox``."""
     ex, ey, ez = (float(v) for v in bbox)
+    if category == "food_box" and shape == "cylindrical":
+        return _thermos(ex, ey, ez)  # a round tin: open cylinder under a round lid
     return BUILDERS.get(category, _solid_box)(ex, ey, ez)
 
 

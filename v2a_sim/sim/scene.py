@@ -21,8 +21,8 @@ TABLE_CENTRE = (0.45, 0.0)
 TABLE_HALF = (0.60, 0.60, 0.02)  # x from -0.15 to 1.05, y +-0.6, 4 cm thick
 TABLE_HEIGHT = 0.75  # floor at z = -0.75
 # SHOP-VRB-like scene camera: across the table, facing the robot, looking down.
-CAMERA_POS = (1.30, 0.0, 0.80)
-CAMERA_TARGET = (0.45, 0.0, 0.05)
+CAMERA_POS = (1.12, 0.0, 0.78)
+CAMERA_TARGET = (0.47, 0.0, 0.0)
 CAMERA_FOVY = 45.0
 SEG_ARM, SEG_TABLE, SEG_BACKGROUND = 253, 254, 255
 
