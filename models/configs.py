@@ -27,7 +27,7 @@ BASE = {
 
 CONFIGS = {
     "paper": dict(BASE),
-    "small": dict(BASE, sup_fraction=1.0, sup_max=3000, time_limit_s=600, epochs=40, patience=4,
+    "small": dict(BASE, hidden=64, proj=64, sup_fraction=1.0, sup_max=3000, time_limit_s=600, epochs=40, patience=4,
                   val_max=500),
     "tiny": dict(BASE, emb=16, hidden=24, proj=24, sup_fraction=1.0, sup_max=200, epochs=3,
                  patience=3, batch=16, rl_batch=16, val_max=64, time_limit_s=60),

@@ -1,9 +1,10 @@
 """Training as the paper does: supervised NLL with early stopping, then REINFORCE.
 
 Supervised: Adam at ``lr`` on the template-uniform subset (``models.data.subset``),
-one pass an epoch in a seeded order; after each epoch the model decodes val
-and the engine scores it (HSR, SR breaking ties); the best epoch's weights are
-kept and training stops after ``patience`` epochs without a better score.
+one pass an epoch in a seeded order; after each epoch the val NLL is computed and
+the model decodes val for the engine to score (HSR); the epoch with the best HSR
+(NLL breaking ties) is kept, and training stops after ``patience`` epochs
+without a better val NLL.
 
 REINFORCE (``text_lstm`` and ``mam``): plans sampled from the policy on all
 of train, judged by the engine (``reward_valid`` for a valid instruction the
@@ -72,9 +73,18 @@ def scores(items: list, plans: list, judge: Judge | None = None) -> dict:
     return {"sr": sum(ok) / max(1, len(ok)), "vsr": vsr, "isr": isr, "hsr": hsr}
 
 
+def val_nll(b: Bundle, val: list) -> float:
+    b.net.eval()
+    with torch.no_grad():
+        bts = data.batches(val, b.encode, 128)
+        return sum(decode.nll(b.net, bt, b.mask).item() * len(bt.items) for bt in bts) / max(1, len(val))
+
+
 def supervised(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline: float) -> dict:
+    """Stops when val NLL has not improved for ``patience`` epochs; keeps the epoch with
+    the best val HSR (val NLL breaking ties, as HSR sits at 0 until valid plans appear)."""
     opt = torch.optim.Adam(b.net.parameters(), lr=cfg["lr"])
-    best, best_state, since, hist = (-1.0, -1.0), None, 0, []
+    best, best_state, best_nll, since, hist = None, None, float("inf"), 0, []
     for ep in range(cfg["epochs"]):
         b.net.train()
         t0, total, n = time.time(), 0.0, 0
@@ -85,19 +95,23 @@ def supervised(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline
             torch.nn.utils.clip_grad_norm_(b.net.parameters(), 5.0)
             opt.step()
             total, n = total + loss.item() * len(bt.items), n + len(bt.items)
+        vl = val_nll(b, val)
         s = scores(val, b.predict(val))
-        hist.append({"epoch": ep + 1, "loss": total / max(1, n), **s, "seconds": round(time.time() - t0, 1)})
-        log(f"sup epoch {ep + 1}: loss {total / max(1, n):.4f} val HSR {s['hsr']:.3f} "
+        hist.append({"epoch": ep + 1, "loss": total / max(1, n), "val_nll": vl, **s,
+                     "seconds": round(time.time() - t0, 1)})
+        log(f"sup epoch {ep + 1}: loss {total / max(1, n):.4f} val nll {vl:.4f} HSR {s['hsr']:.3f} "
             f"(VSR {s['vsr']:.3f} ISR {s['isr']:.3f}) {time.time() - t0:.1f}s")
-        if (s["hsr"], s["sr"]) > best:  # SR breaks ties (HSR stays 0 while VSR is 0)
-            best, best_state, since = (s["hsr"], s["sr"]), copy.deepcopy(b.net.state_dict()), 0
-        else:
-            since += 1
+        key = (round(s["hsr"], 6), -vl)
+        if best is None or key > best:
+            best, best_state = key, copy.deepcopy(b.net.state_dict())
+        best_nll, since = (vl, 0) if vl < best_nll else (best_nll, since + 1)
         if since >= cfg["patience"] or time.time() > deadline:
             break
     if best_state is not None:
         b.net.load_state_dict(best_state)
-    return {"history": hist, "best_val_hsr": best[0], "best_val_sr": best[1]}
+    return {"history": hist, "best_val_hsr": best[0] if best else 0.0,
+            "best_epoch": max(range(len(hist)), key=lambda k: (round(hist[k]["hsr"], 6), -hist[k]["val_nll"])) + 1
+            if hist else 0}
 
 
 def reinforce(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline: float) -> dict:
