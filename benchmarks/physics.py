@@ -24,14 +24,20 @@ STEPS, ROUNDS = 2000, 5
 
 
 def _rate(fn, model, data) -> float:
-    best = 0.0
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    t = time.perf_counter()
+    for _ in range(STEPS):
+        fn(model, data)
+    return STEPS / (time.perf_counter() - t)
+
+
+def _best_of(ours, bare, model, data):
+    """Best rate of each over interleaved rounds (load from other processes hits both)."""
+    a = b = 0.0
     for _ in range(ROUNDS):
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-        t = time.perf_counter()
-        for _ in range(STEPS):
-            fn(model, data)
-        best = max(best, STEPS / (time.perf_counter() - t))
-    return best
+        a = max(a, _rate(ours, model, data))
+        b = max(b, _rate(bare, model, data))
+    return a, b
 
 
 def main() -> None:
@@ -39,8 +45,7 @@ def main() -> None:
     twin = sc.build(rec)
     m = twin.model
     d = mujoco.MjData(m)
-    ours = _rate(lambda mm, dd: sc.step(mm, dd), m, d)
-    bare = _rate(mujoco.mj_step, m, d)
+    ours, bare = _best_of(lambda mm, dd: sc.step(mm, dd), mujoco.mj_step, m, d)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     mujoco.mj_step(m, d, nstep=500)
     print(json.dumps({
