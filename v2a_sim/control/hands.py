@@ -20,7 +20,7 @@ from .moves import controller, check_held
 from .physics import G
 from .rig import PhysFail
 
-SOFT_N, HARD_N = 10.0, 70.0
+SOFT_N, HARD_N = 18.0, 70.0
 CRUSH_N = 25.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
@@ -60,10 +60,12 @@ def grasp(rig, grip: str) -> dict:
     rig.grip = grip
     if grip == "attach":
         ph.set_suction(0.06, on=False)
-        for _ in range(40):
-            rig.tick(1, rig.allowed(i))
+        rig.tick(8, rig.allowed(i))
+        p = ph.tcp_pos()
+        for k in range(1, 16):  # guarded descent until the cup meets the surface
             if ph.cup_touches(i):
                 break
+            rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2)
         ph.set_suction(0.06, on=True)
         rig.tick(15, rig.allowed(i))
         if not ph.cup_touches(i):
@@ -152,9 +154,9 @@ def stiffness(rig) -> dict:
             fs.append(pf[0] + pf[1])
     ph.set_fingers(0.04)
     rig.tick(15, rig.allowed(i))
-    if len(xs) < 3 or xs[0] - xs[-1] < 1e-5:
+    if len(xs) < 3:
         raise PhysFail("not_squeezable", f"the fingers found no two sides of object {i} to squeeze")
-    k = (fs[-1] - fs[0]) / max((xs[0] - xs[-1]) * 1000.0, 1e-6) / 2.0
+    k = (fs[-1] - fs[0]) / max((xs[0] - xs[-1]) * 1000.0, 1e-3) / 2.0  # N/mm (1 um travel floor)
     return _record(rig, "stiffness", i, round(float(k), 3), "n_per_mm")
 
 
@@ -290,11 +292,12 @@ def flip(rig, _=None) -> dict:
     i = _holding_up(rig)
     ph = rig.ph
     over = rig.over()
-    p = ph.tcp_pos() + [0, 0, 0.05]
-    rig.go(p, allowed=rig.allowed())
+    p = ph.tcp_pos() + [0, 0, 0.12]
+    rig.line(p, allowed=rig.allowed(), step=0.06)
     least = 1.0
-    for tilt in list(np.linspace(0.4, math.pi, 7)) + list(np.linspace(math.pi - 0.45, 0.0, 7)):
-        rig.go(p, ik_mod.down_mat(rig.yaw, tilt, "y"), speed=1.0, allowed=rig.allowed(), settle=1)
+    for tilt in list(np.linspace(0.52, math.pi, 6)) + list(np.linspace(math.pi - 0.52, 0.0, 6)):
+        # about the hand's x axis: the pads' friction carries the turn (not their torsion)
+        rig.go(p, ik_mod.down_mat(rig.yaw, tilt, "x"), speed=1.0, allowed=rig.allowed(), settle=1)
         least = min(least, ph.obj_up(i))
         if ph.obj_up(i) < 0.0:
             spill(rig, i)
@@ -334,21 +337,39 @@ def press_button(rig, _=None) -> dict:
     bpos = ph.data.xpos[ph.model.body(b[:-len("_slide")]).id].copy()
     ph.set_fingers(0.0)
     top = bpos[2] + 0.010
-    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], top + 0.04)], allowed=rig.allowed(i))
-    rig.go([bpos[0], bpos[1], top + 0.03], allowed=rig.allowed(i))
+    clear = max(ph.tcp_pos()[2], ph.obj_pos(i)[2] + ph.height[i] + 0.03)
+    rig.line([*ph.tcp_pos()[:2], clear], allowed=rig.allowed(i))
+    out = bpos[:2] - ph.obj_pos(i)[:2]  # the hand's long (finger) axis along the body, not into it
+    rig.turn(math.atan2(out[1], out[0]) + math.pi / 2, allowed=rig.allowed(i))
+    rig.go([bpos[0], bpos[1], clear], allowed=rig.allowed(i))
+    bgeom = ph.model.geom(b[:-len("_slide")] + "_collision").id
+    z = clear
+    while z > top + 0.03:  # down to just above the button, stopping on the body
+        z = max(z - 0.02, top + 0.03)
+        rig.go([bpos[0], bpos[1], z], speed=0.2, allowed=rig.allowed(i), settle=1)
+        _body_in_the_way(rig, i, bgeom)
     peak, was = 0.0, rig.switch[i]
-    z = top + 0.03
     while z > top - 0.012:
         z -= 0.002
         rig.go([bpos[0], bpos[1], z], speed=0.1, allowed=rig.allowed(i), settle=1)
         peak = max(peak, ph.button_travel(i))
+        if peak < 0.001:
+            _body_in_the_way(rig, i, bgeom)
         if peak > objects_mod.BUTTON_ON_M + 0.001:
             break
-    rig.line([bpos[0], bpos[1], top + 0.04], allowed=rig.allowed(i))
+    rig.line([bpos[0], bpos[1], clear], allowed=rig.allowed(i), step=0.06)
     if peak < objects_mod.BUTTON_ON_M:
         raise PhysFail("not_pressed", f"the button of object {i} travelled only {peak * 1000:.1f} mm")
     rig.switch[i] = not was
     return {"travel_mm": round(peak * 1000, 2), "on": rig.switch[i]}
+
+
+def _body_in_the_way(rig, i: int, bgeom: int) -> None:
+    ph = rig.ph
+    g1, g2 = ph.contacts()
+    for a, b in zip(g1, g2):
+        if (ph.arm_geom[a] and ph.owner[b] == i and b != bgeom) or (ph.arm_geom[b] and ph.owner[a] == i and a != bgeom):
+            raise PhysFail("button_blocked", f"the hand meets the body of object {i} before its button")
 
 
 @controller("fill")

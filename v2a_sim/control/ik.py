@@ -18,7 +18,7 @@ from v2a_sim.sim import arm as arm_mod
 
 LIMITS = arm_mod.JOINT_LIMITS
 REST = arm_mod.HOME_ARM
-POS_TOL, ROT_TOL = 2e-3, 2e-2
+POS_TOL, ROT_TOL = 4e-3, 3e-2
 
 
 class IKResult(NamedTuple):

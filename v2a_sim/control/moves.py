@@ -152,7 +152,9 @@ def placement_bottom(rig, j: int) -> float:
     if j < 0:
         return 0.003
     a = ph.scene.objects[j].aff
-    if a.container and (not a.lid or ph.lid_angle(j) > 1.0):
+    h = ph.scene.objects[rig.held].bbox
+    fits = max(h[0], h[1]) <= a.opening  # it passes the opening in any yaw
+    if a.container and fits and (not a.lid or ph.lid_angle(j) > 1.0):
         return geo.cavity(ph, j)[2] + 0.005
     return ph.obj_pos(j)[2] + ph.height[j] + 0.005
 
@@ -210,11 +212,12 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     rig.line([start[0], start[1], zt], allowed=allowed, step=0.06)
     zp = max(0.012, min(h / 2.0, 0.035))
     rig.line([start[0], start[1], zp], allowed=allowed, step=0.06)
-    end = start + STEP * u
-    p0 = ph.tcp_pos()
-    n = 5
-    for k in range(1, n + 1):
-        rig.go([*(start + (end - start) * k / n), zp], speed=0.15, allowed=allowed, settle=0)
+    for k in range(1, 13):  # closed loop: push until the object has gone one step
+        along = float((ph.obj_pos(i)[:2] - c0[:2]) @ u)
+        if along >= STEP - 0.004:
+            break
+        hand = start + u * min(PUSH_GAP + STEP * k / 8, PUSH_GAP + STEP + 0.02)
+        rig.go([hand[0], hand[1], zp], speed=0.15, allowed=allowed, settle=2)
         hit = ph.object_touches(i) - {-2} - ride
         if hit:
             raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
@@ -224,5 +227,4 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     rig.xy = tuple(ph.obj_pos(i)[:2])
     if not (0.06 <= along <= 0.14 and side <= 0.04):
         raise PhysFail("push_failed", f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
-    del p0
     return {"moved_m": [round(along, 4), round(side, 4)]}

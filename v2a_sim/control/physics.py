@@ -17,6 +17,7 @@ import numpy as np
 
 from v2a_sim.sim import arm as arm_mod
 from v2a_sim.sim import scene as scene_mod
+from v2a_sim.sim import suction
 
 G = 9.81
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
@@ -50,7 +51,6 @@ class Physics:
         self.finger_act = np.array([m.actuator(n).id for n in arm_mod.FINGER_ACTUATORS])
         self.finger_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.FINGER_JOINTS])
         self.suction_ext = m.actuator(arm_mod.SUCTION_EXTEND).id
-        self.suction_act = m.actuator(arm_mod.SUCTION).id
         self.suction_qadr = m.jnt_qposadr[jid(arm_mod.SUCTION_JOINT)]
         self.tcp = m.site("tcp").id
         self.suction_site = m.site("suction_site").id
@@ -59,7 +59,9 @@ class Physics:
         self.force_adr = m.sensor_adr[sid]
         arm_bodies = {m.body(n).id for n in arm_mod.ARM_BODIES}
         self.arm_geom = np.isin(m.geom_bodyid, list(arm_bodies))
-        self.pad_geom = (m.geom("left_pad").id, m.geom("right_pad").id)
+        # each finger's geoms (pad and finger body): a grip holds wherever a finger touches
+        self.finger_geoms = ({m.geom("left_pad").id, m.geom("left_finger_collision").id},
+                             {m.geom("right_pad").id, m.geom("right_finger_collision").id})
         self.cup_geom = m.geom("suction_cup_collision").id
         self.body_of = [m.body(o.body).id for o in self.twin.objects]
         # geom -> object index (-1 for arm, table, floor)
@@ -86,13 +88,22 @@ class Physics:
                 objects_mod.set_fill(m, info, 0.0)
         mujoco.mj_setConst(m, self.scratch)
         mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+        d.xfrc_applied[:] = 0.0
+        self.suction_on = False
         mujoco.mj_forward(m, d)
         self.time_steps = 0
 
     # ------------------------------------------------------------ stepping
     def step(self, ticks: int = 1) -> bool:
-        """Advance ``ticks`` control ticks; False when the state went non-finite."""
-        mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS * ticks)
+        """Advance ``ticks`` control ticks; False when the state went non-finite.
+
+        While the vacuum is on, the suction pull (v2a_sim.sim.suction) is
+        recomputed once per tick and held over the tick's substeps.
+        """
+        for _ in range(ticks):
+            if self.suction_on:
+                suction.apply(self.model, self.data, True)
+            mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
         self.time_steps += SUBSTEPS * ticks
         return bool(np.isfinite(self.data.qpos[self.arm_qadr[0]]))
 
@@ -125,7 +136,9 @@ class Physics:
 
     def set_suction(self, extend: float, on: bool) -> None:
         self.data.ctrl[self.suction_ext] = float(np.clip(extend, 0.0, 0.06))
-        self.data.ctrl[self.suction_act] = 1.0 if on else 0.0
+        if self.suction_on and not on:
+            suction.apply(self.model, self.data, False)
+        self.suction_on = bool(on)
 
     def finger_opening(self) -> float:
         return float(self.data.qpos[self.finger_qadr].sum())
@@ -212,21 +225,21 @@ class Physics:
         return out
 
     def pad_forces(self, i: int) -> tuple:
-        """Normal force (N) of each finger pad on object i (0 without contact)."""
+        """Normal force (N) of each finger (pad and finger body) on object i (0 without contact)."""
         d, out = self.data, [0.0, 0.0]
         f6 = np.zeros(6)
         for c in range(d.ncon):
             g1, g2 = d.contact.geom[c]
-            for k, pad in enumerate(self.pad_geom):
-                if (g1 == pad and self.owner[g2] == i) or (g2 == pad and self.owner[g1] == i):
+            for k, geoms in enumerate(self.finger_geoms):
+                if (g1 in geoms and self.owner[g2] == i) or (g2 in geoms and self.owner[g1] == i):
                     mujoco.mj_contactForce(self.model, d, c, f6)
                     out[k] += abs(f6[0])
         return tuple(out)
 
     def cup_touches(self, i: int) -> bool:
-        g1, g2 = self.contacts()
-        return bool(np.any((g1 == self.cup_geom) & (self.owner[g2] == i))
-                    or np.any((g2 == self.cup_geom) & (self.owner[g1] == i)))
+        """The suction cup is within its sealing margin of object i."""
+        body, _ = suction.touching(self.model, self.data)
+        return body >= 0 and self.model.body_rootid[body] == self.model.body_rootid[self.body_of[i]]
 
     def contact_forces(self, i: int) -> np.ndarray:
         """Sum of (normal, tangential) contact forces between the arm and object i."""

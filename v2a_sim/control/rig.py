@@ -133,6 +133,19 @@ class Rig:
         dq = float(np.max(np.abs(q - self.q)))
         self.joint_move(q, max(dist / speed, dq / 4.0, 0.03), allowed, watch)
         self.tick(settle, allowed, watch)
+        if settle:
+            self.converge(pos, allowed, watch)
+
+    def converge(self, pos, allowed=frozenset(), watch=True, tol: float = 0.003, most: int = 40) -> float:
+        """Tick until the tcp is within ``tol`` of ``pos`` (or ``most`` ticks); returns the error."""
+        pos = np.asarray(pos, float)
+        err = float(np.linalg.norm(self.ph.tcp_pos() - pos))
+        for _ in range(most):
+            if err < tol:
+                break
+            self.tick(1, allowed, watch)
+            err = float(np.linalg.norm(self.ph.tcp_pos() - pos))
+        return err
 
     def line(self, pos, speed: float = SLOW, allowed=frozenset(), watch=True, step: float = 0.03, mat=None) -> None:
         """A straight tcp line to ``pos`` through IK waypoints ``step`` apart."""
@@ -141,7 +154,8 @@ class Rig:
         n = max(1, int(math.ceil(np.linalg.norm(pos - p0) / step)))
         for k in range(1, n + 1):
             self.go(p0 + (pos - p0) * k / n, mat, speed, allowed, watch, settle=0)
-        self.tick(3, allowed, watch)
+        self.tick(2, allowed, watch)
+        self.converge(pos, allowed, watch)
 
     def turn(self, yaw: float, allowed=frozenset()) -> None:
         """Turn the hand (about the vertical) to a finger yaw, the nearer of yaw and yaw + pi."""

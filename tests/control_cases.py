@@ -1,0 +1,53 @@
+"""Fixed physical test cases: for each of the 22 tasks, a seeded scene where it is valid.
+
+Scenes come from tests/scenes.py (seeded, pure Python); the first seed (from
+a per-task start) whose scene has a valid instance of the task is used, with
+the planner's ground-truth plan.  ``corrupt`` makes the deterministic
+corrupted variants of a plan (one token deleted, or two neighbours swapped).
+"""
+from __future__ import annotations
+
+import random
+from functools import lru_cache
+
+from engine import checker, planner, tasks
+from engine.scene import from_record
+from engine.world import World
+
+import scenes
+
+PREFER = {"push_dir": "front", "pick_up_move_dir": "front"}
+
+
+def _targets(t, n):
+    if t.arity == 1:
+        return [(i,) for i in range(n)]
+    return [(i, j) for i in range(n) for j in range(n) if i != j]
+
+
+@lru_cache(maxsize=None)
+def case(task: str, seed0: int = 0) -> tuple:
+    """(scene record, targets, params, plan) of a valid instance of ``task``."""
+    t = tasks.get(task)
+    for seed in range(seed0, seed0 + 2000):
+        rng = random.Random(seed * 7919 + t.id)
+        rec = scenes.random_scene(rng, rng.randint(3, 5))
+        w = World(from_record(rec))
+        p = {"direction": PREFER.get(task, "left")} if t.params else {}
+        for tg in _targets(t, w.n):
+            r = planner.solve(w, task, tg, p)
+            if r.plan:
+                return rec, tg, p, tuple(r.plan)
+    raise RuntimeError(f"no valid case for {task}")
+
+
+def corruptions(rec, task, targets, params, plan) -> list:
+    """Corrupted plans (deletions, adjacent swaps) that the engine judges failing."""
+    w = World(from_record(rec))
+    out = []
+    cands = [plan[:k] + plan[k + 1:] for k in range(len(plan))]
+    cands += [plan[:k] + (plan[k + 1], plan[k]) + plan[k + 2:] for k in range(len(plan) - 1) if plan[k] != plan[k + 1]]
+    for c in cands:
+        if c and not checker.check(w, list(c), task, targets, params).success:
+            out.append(c)
+    return out
