@@ -35,13 +35,13 @@ def inside(rig, i: int, j: int) -> bool:
 
 
 def on_top(rig, i: int, j: int) -> bool:
+    """i rests on j: touches j, not the table, over j's footprint, not held."""
     ph = rig.ph
     if i == rig.held:
         return False
-    top = ph.obj_pos(j)[2] + ph.height[j]
-    z = ph.obj_pos(i)[2]
-    return bool(geo.inside_footprint(ph, j, ph.obj_pos(i)[:2]) and top - 0.02 <= z <= top + 0.03
-                and j in ph.object_touches(i))
+    touches = ph.object_touches(i)
+    return bool(j in touches and -2 not in touches
+                and geo.inside_footprint(ph, j, ph.obj_pos(i)[:2], 0.01))
 
 
 def event(rig, kind: str, i: int, over=None) -> bool:

@@ -292,12 +292,13 @@ def flip(rig, _=None) -> dict:
     i = _holding_up(rig)
     ph = rig.ph
     over = rig.over()
-    p = ph.tcp_pos() + [0, 0, 0.12]
+    tilts = list(np.linspace(0.52, math.pi, 6)) + list(np.linspace(math.pi - 0.52, 0.0, 6))
+    p, sign = _flip_plan(rig, tilts)
     rig.line(p, allowed=rig.allowed(), step=0.06)
     least = 1.0
-    for tilt in list(np.linspace(0.52, math.pi, 6)) + list(np.linspace(math.pi - 0.52, 0.0, 6)):
+    for tilt in tilts:
         # about the hand's x axis: the pads' friction carries the turn (not their torsion)
-        rig.go(p, ik_mod.down_mat(rig.yaw, tilt, "x"), speed=1.0, allowed=rig.allowed(), settle=1)
+        rig.go(p, ik_mod.down_mat(rig.yaw, sign * tilt, "x"), speed=1.0, allowed=rig.allowed(), settle=1)
         least = min(least, ph.obj_up(i))
         if ph.obj_up(i) < 0.0:
             spill(rig, i)
@@ -307,6 +308,24 @@ def flip(rig, _=None) -> dict:
         raise PhysFail("slip", f"object {i} turned only to up-axis {least:.2f}")
     rig.events.append(("flipped", i, over))
     return {"over": over, "least_up": round(least, 3)}
+
+
+def _flip_plan(rig, tilts) -> tuple:
+    """(tcp point, tilt sign) where the whole half turn is reachable: IK checked before moving."""
+    p0 = rig.ph.tcp_pos()
+    for dz in (0.08, 0.05, 0.02, 0.11, 0.0):
+        for sign in (1.0, -1.0):
+            q = rig.q
+            ok = True
+            for tilt in tilts:
+                r = rig.ik.solve(p0 + [0, 0, dz], ik_mod.down_mat(rig.yaw, sign * tilt, "x"), q)
+                if not r.ok:
+                    ok = False
+                    break
+                q = r.q
+            if ok:
+                return p0 + [0, 0, dz], sign
+    raise PhysFail("unreachable", f"no height above {np.round(p0, 2).tolist()} allows a wrist half turn")
 
 
 def spill(rig, i: int) -> None:

@@ -47,7 +47,8 @@ def rise(rig, allowed) -> None:
     p = rig.ph.tcp_pos()
     z = rig.travel_z()
     if p[2] < z - 0.005:
-        rig.line([p[0], p[1], z], speed=0.8, allowed=allowed, step=0.08)
+        speed = 0.8 if rig.held < 0 else 0.3
+        rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
 
 
 def travel(rig, xy, allowed) -> None:
