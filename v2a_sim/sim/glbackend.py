@@ -37,7 +37,7 @@ def choose(want: str, loadable=None) -> tuple:
     for backend in [want] + [b for b in _LIBS if b != want]:
         if loadable(backend):
             note = "" if backend == want else \
-                f"v2a: {want} is not available; falling back to MUJOCO_GL={backend} (software, slower)"
+                f"v2a: {want} is not available; falling back to MUJOCO_GL={backend}" + (" (slower)" if backend == "osmesa" else "")
             return backend, note
     from engine.errors import V2AError
     raise V2AError("off-screen rendering needs EGL or OSMesa (libEGL / libOSMesa not found); "
@@ -45,20 +45,37 @@ def choose(want: str, loadable=None) -> tuple:
 
 
 def select() -> str:
-    """Set MUJOCO_GL/PYOPENGL_PLATFORM for a working backend and return its name."""
+    """Set MUJOCO_GL/PYOPENGL_PLATFORM for a working backend and return its name.
+
+    Works even when MuJoCo was imported first (it then bound the default GLFW
+    backend, which needs a display): :func:`context_class` takes the chosen
+    headless backend's context class directly.
+    """
     global _chosen
     if _chosen:
         return _chosen
     want = os.environ.get("MUJOCO_GL", "egl").lower() or "egl"
-    if "mujoco" in sys.modules or want not in _LIBS:
-        _chosen = want  # already decided (mujoco imported) or a non-headless backend
+    if want not in _LIBS:
+        _chosen = want  # a windowed backend chosen on purpose (glfw, glx)
         return _chosen
     backend, note = choose(want)
     if note:
         print(note, file=sys.stderr)
-    os.environ["MUJOCO_GL"] = os.environ["PYOPENGL_PLATFORM"] = backend
+    if "OpenGL" not in sys.modules:
+        os.environ["PYOPENGL_PLATFORM"] = backend
+    os.environ["MUJOCO_GL"] = backend
     _chosen = backend
     return backend
+
+
+def context_class():
+    """The GLContext class of the selected backend."""
+    import importlib
+    backend = select()
+    if backend in _LIBS:
+        return importlib.import_module(f"mujoco.{backend}").GLContext
+    import mujoco
+    return mujoco.GLContext
 
 
 def context_error(exc: BaseException) -> Exception:
@@ -66,4 +83,4 @@ def context_error(exc: BaseException) -> Exception:
     from engine.errors import V2AError
     first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
     return V2AError(f"cannot create an off-screen OpenGL context with MUJOCO_GL="
-                    f"{os.environ.get('MUJOCO_GL', '')}: {first}; try MUJOCO_GL=osmesa")
+                    f"{os.environ.get('MUJOCO_GL', '')}: {first}; try MUJOCO_GL=egl or osmesa")

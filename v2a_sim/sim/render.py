@@ -33,7 +33,7 @@ def _gl_context():
     """One process-wide GL context; MuJoCo draws into its own offscreen buffer."""
     if "ctx" not in _GL:
         try:
-            ctx = mujoco.GLContext(64, 64)
+            ctx = glbackend.context_class()(64, 64)
             ctx.make_current()
         except Exception as exc:  # backend-specific errors; report in one line
             raise glbackend.context_error(exc) from None
@@ -56,7 +56,10 @@ class Renderer:
         _gl_context()
         self.model, self.width, self.height = m, width, height
         self._labels = np.asarray(twin.labels, dtype=np.uint8)
-        self._con = mujoco.MjrContext(m, mujoco.mjtFontScale.mjFONTSCALE_50)
+        try:
+            self._con = mujoco.MjrContext(m, mujoco.mjtFontScale.mjFONTSCALE_50)
+        except mujoco.FatalError as exc:
+            raise glbackend.context_error(exc) from None
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         self._scn = mujoco.MjvScene(m, maxgeom=max(1000, 2 * m.ngeom))
         for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION,
@@ -67,6 +70,7 @@ class Renderer:
         self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._cam.fixedcamid = m.camera(camera).id
         self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._lut_cache = None
         self._rgb = np.empty((height, width, 3), np.uint8)
         self._depth = np.empty((height, width), np.float32)
         near, far = m.vis.map.znear * m.stat.extent, m.vis.map.zfar * m.stat.extent
@@ -78,16 +82,30 @@ class Renderer:
         ndc = 2.0 * z.astype(np.float64) - 1.0
         return (2.0 * f * n / ((f + n) - ndc * (f - n))).astype(np.float32)
 
-    def _segment(self) -> np.ndarray:
+    def _lut(self) -> np.ndarray:
+        """segment id (scene geom index + 1; 0 = nothing drawn) -> label.
+
+        mjv_updateScene lists the same geoms in the same order for one model and
+        camera, so the table is rebuilt only when the number of geoms changes.
+        """
         ngeom = self._scn.ngeom
-        lut = np.full(ngeom + 1, SEG_BACKGROUND, np.uint8)
-        for i in range(ngeom):
-            g = self._scn.geoms[i]
-            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.segid >= 0:
-                lut[g.segid + 1] = self._labels[g.objid]
-        img = self._rgb.astype(np.uint32)
-        ids = img[..., 0] | (img[..., 1] << 8) | (img[..., 2] << 16)
-        return lut[np.minimum(ids, ngeom)][::-1].copy()
+        if self._lut_cache is None or len(self._lut_cache) != ngeom + 1:
+            lut = np.full(ngeom + 1, SEG_BACKGROUND, np.uint8)
+            for i in range(ngeom):
+                g = self._scn.geoms[i]
+                if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.segid >= 0:
+                    lut[g.segid + 1] = self._labels[g.objid]
+            self._lut_cache = lut
+        return self._lut_cache
+
+    def _segment(self) -> np.ndarray:
+        lut = self._lut()
+        img = self._rgb[::-1]
+        if len(lut) <= 256:  # ids fit the red byte
+            return np.take(lut, img[..., 0])
+        ids = img[..., 0].astype(np.uint32) | (img[..., 1].astype(np.uint32) << 8) | \
+            (img[..., 2].astype(np.uint32) << 16)
+        return np.take(lut, np.minimum(ids, len(lut) - 1))
 
     def render(self, data, rgb: bool = True, depth: bool = True, seg: bool = True) -> Frames:
         """Update the scene from ``data`` and draw the requested images."""

@@ -73,10 +73,12 @@ def _add_world(spec):
     spec.add_material(name="backdrop_grey", rgba=[0.72, 0.74, 0.77, 1], specular=0.0)
     vis, col = spec.find_default("visual"), spec.find_default("collision")
     wb = spec.worldbody
-    wb.add_geom(default=col, name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.05],
-                pos=[0.45, 0, -TABLE_HEIGHT], material="floor_grey", group=0, condim=3)  # seen and solid
-    wb.add_geom(default=vis, name="backdrop", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 2, 0.05],
-                pos=[-0.9, 0, 0.5], quat=[0.7071068, 0, 0.7071068, 0], material="backdrop_grey")
+    # Floor and backdrop are thin boxes, not planes: Mesa draws a plane as a grid,
+    # which cost a quarter of each render pass.
+    wb.add_geom(default=col, name="floor", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3, 3, 0.01],
+                pos=[0.45, 0, -TABLE_HEIGHT - 0.01], material="floor_grey", group=0, condim=3)  # seen and solid
+    wb.add_geom(default=vis, name="backdrop", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.01, 3, 2],
+                pos=[-0.9, 0, 0.5], material="backdrop_grey")
     table = wb.add_body(name="table", pos=[*TABLE_CENTRE, 0.0])
     hx, hy, hz = TABLE_HALF
     table.add_geom(default=vis, name="table_top_visual", type=mujoco.mjtGeom.mjGEOM_BOX,
