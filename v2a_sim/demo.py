@@ -7,6 +7,8 @@ are reported as skipped, never faked.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import sys
 from pathlib import Path
@@ -19,12 +21,21 @@ def _have(command: str) -> bool:
     return command in sub.choices
 
 
-def step(title: str, *args: str) -> int:
+SHOW = 600  # characters of each command's JSON shown; the whole of it goes to a file
+
+
+def step(title: str, *args: str, log: Path | None = None) -> int:
     print(f"\n== {title}\n$ v2a {' '.join(args)}", flush=True)
     if not _have(args[0]):
         print(f"(skipped: this checkout has no `v2a {args[0]}` yet)")
         return 0
-    rc = v2a(list(args))
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = v2a(list(args))
+    text = buf.getvalue()
+    if log is not None:
+        log.write_text(text)
+    print(text if len(text) <= SHOW or log is None else f"{text[:SHOW]} ... (all of it in {log})")
     if rc:
         raise SystemExit(f"demo step failed with exit code {rc}: v2a {' '.join(args)}")
     return rc
@@ -46,7 +57,8 @@ def run(out: Path) -> None:
     data = out / "data"
     step("1. Generate a small dataset (resumes if already there)",
          "generate", "--out", str(data), "--preset", "small", "--seed", "0")
-    step("2. Dataset statistics (PNG histogram beside the data)", "stats", "--data", str(data))
+    step("2. Dataset statistics (PNG histogram beside the data)", "stats", "--data", str(data),
+         log=out / "stats.json")
     rec, scene = pick_example(data)
     scene_file = out / "scene.json"
     scene_file.write_text(json.dumps(scene))
@@ -64,12 +76,12 @@ def run(out: Path) -> None:
              "--kind", kind, "--out", str(pred))
         step(f"6. Evaluate {kind}", "evaluate", "--data", str(data), "--split", "test",
              "--predictions", str(pred), "--out", str(out / f"{kind}.md"),
-             "--plot", str(out / f"{kind}.png"))
+             "--plot", str(out / f"{kind}.png"), log=out / f"{kind}_metrics.json")
     step("7. Render the example scene (RGB, depth, segmentation)", "render", "--scene", str(scene_file),
          "--out", str(out / "render"))
     step("8. Execute the ground-truth plan physically", "rollout", "--scene", str(scene_file),
          "--task", rec["task"], "--targets", targets, *params, "--plan", " ".join(rec["gt_plan"]),
-         "--video", str(out / "rollout.mp4"))
+         "--video", str(out / "rollout.mp4"), log=out / "rollout.json")
     print(f"\nDemo finished: everything is in {out}/")
 
 
