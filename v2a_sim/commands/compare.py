@@ -1,0 +1,78 @@
+"""``v2a compare``: how often the engine's and the physics' verdicts agree over a split."""
+from __future__ import annotations
+
+from ._common import emit
+
+
+def register(sub) -> None:
+    p = sub.add_parser("compare", help="symbolic vs physical verdicts on ground-truth and corrupted plans")
+    p.add_argument("--data", required=True, metavar="DIR", help="a dataset written by v2a generate")
+    p.add_argument("--split", required=True, metavar="S", help="train, val, test or benchmark")
+    p.add_argument("--limit", type=int, metavar="N", help="first N valid instructions (default all)")
+    p.add_argument("--corrupt", type=int, default=1, metavar="K", help="corrupted plans per instruction (default 1)")
+    p.add_argument("--workers", type=int, default=1, metavar="W", help="worker processes (default 1)")
+    p.add_argument("--out", metavar="REPORT", help="write REPORT.json and REPORT.md (REPORT without extension)")
+    p.add_argument("--videos", metavar="DIR", help="write an mp4 of each disagreement (at most --max-videos)")
+    p.add_argument("--max-videos", type=int, default=10, metavar="M")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _check(args) -> None:
+    from engine.errors import V2AError
+    for name in ("limit", "corrupt", "workers", "max_videos"):
+        v = getattr(args, name)
+        if v is not None and (v < 0 or (name == "workers" and v < 1)):
+            raise V2AError(f"--{name.replace('_', '-')} must be {'at least 1' if name == 'workers' else '>= 0'}, got {v}")
+
+
+def _write(path, text: str) -> None:
+    import os
+    import tempfile
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+
+
+def _videos(rep, data, split, out_dir, most: int) -> list:
+    from pathlib import Path
+
+    from v2a_sim.control.compare import load_split
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.video import Recorder, write
+    scenes, _ = load_split(data, split)
+    paths = []
+    for d in rep["disagreements"][:most]:
+        ph = new(scenes[d["scene_index"]])
+        rec = Recorder(ph.twin)
+        rollout(ph, d["task"], d["targets"], d["params"], d["plan"], recorder=rec)
+        path = Path(out_dir) / f"{d['id']}_{d['kind']}.mp4"
+        write(rec.frames, path)
+        rec.close()
+        d["video"] = str(path)
+        paths.append(str(path))
+    return paths
+
+
+def run(args) -> int:
+    import json
+
+    from v2a_sim.control.compare import markdown, report, sweep
+    _check(args)
+    results, skipped = sweep(args.data, args.split, args.limit, args.corrupt, args.workers, not args.quiet)
+    rep = report(results, skipped)
+    if args.videos:
+        rep["videos"] = _videos(rep, args.data, args.split, args.videos, args.max_videos)
+    if args.out:
+        base = args.out[:-5] if args.out.endswith(".json") else args.out[:-3] if args.out.endswith(".md") else args.out
+        _write(base + ".json", json.dumps(rep, indent=1) + "\n")
+        _write(base + ".md", markdown(rep, args.data, args.split))
+    summary = {k: v for k, v in rep.items() if k != "disagreements"}
+    summary["disagreements"] = len(rep["disagreements"])
+    emit(summary)
+    return 0
