@@ -175,40 +175,41 @@ class SceneWork:
         self.timeouts = 0  # of which cut by the time guard
 
     def attempt(self, tpl, want: bool) -> dict | None:
+        """An instruction of this template with the wanted validity, or None."""
         t = tasks_mod.get(tpl.task)
         budget = BFS_BUDGET.get(t.name, BFS_BUDGET_OTHER)
         for targets, params in _candidates(self.world.n, t, self.rng, self.focus):
             key = (tpl.id, targets, tuple(params.items()))
-            if key in self.used:
-                continue
             rule = t.impossible(self.world, targets, params)
-            if rule is not None and want:
+            if key in self.used or (rule is not None and want) or (rule is None and not want and budget == 0):
+                continue
+            refs = [language.describe(self.scene, x, kind, self.rng) for x, kind in zip(targets, tpl.refs)]
+            if any(ref is None for ref in refs):
                 continue
             if rule is None and not want:
-                if budget == 0:
-                    continue
                 budget -= 1
-            if _cycle_hazard(self.world, t.name, targets):
-                self.unproven += 1
-                continue
-            r = solve_guarded(self.world, t.name, targets, params)
-            if r is None:
-                self.timeouts += 1
-                continue
-            if r.plan is None and r.reason.startswith(UNPROVEN):
-                self.unproven += 1
-                continue
-            if (r.plan is not None) == want:
-                out = self._make(tpl, t, targets, params, r)
+            r = self._solve(t.name, targets, params)
+            if r is not None and (r.plan is not None) == want:
+                out = self._make(tpl, t, targets, params, r, refs)
                 if out is not None:
                     self.used.add(key)
                     return out
         return None
 
-    def _make(self, tpl, t, targets, params, r) -> dict | None:
-        refs = [language.describe(self.scene, x, kind, self.rng) for x, kind in zip(targets, tpl.refs)]
-        if any(ref is None for ref in refs):
+    def _solve(self, task: str, targets, params):
+        """The planner's answer, or None (counted) when it proves nothing either way."""
+        if _cycle_hazard(self.world, task, targets):
+            self.unproven += 1
             return None
+        r = solve_guarded(self.world, task, targets, params)
+        if r is None:
+            self.timeouts += 1
+        elif r.plan is None and r.reason.startswith(UNPROVEN):
+            self.unproven += 1
+            return None
+        return r
+
+    def _make(self, tpl, t, targets, params, r, refs) -> dict | None:
         prog = programs.build(t.name, refs, params)
         ex = programs.execute(prog, self.scene)
         if ex.targets != targets or ex.params != params:  # the executor is the judge of uniqueness

@@ -110,8 +110,22 @@ def namesake(split: str, key: str, rng: random.Random, catalogue=None) -> tuple:
     return other, rng.choice(cat.instances[other]["variants"])
 
 
+def _circle(poly) -> tuple:
+    cx = sum(p[0] for p in poly) / len(poly)
+    cy = sum(p[1] for p in poly) / len(poly)
+    return cx, cy, max(math.hypot(p[0] - cx, p[1] - cy) for p in poly)
+
+
+def _apart(a, b, min_gap: float) -> bool:
+    """Footprint gap at least min_gap (bounding circles first, the exact gap when they meet)."""
+    (ax, ay, ar), (bx, by, br) = _circle(a), _circle(b)
+    if math.hypot(ax - bx, ay - by) >= ar + br + min_gap:
+        return True
+    return geo.gap(a, b) >= min_gap
+
+
 def _free(poly, placed, min_gap: float) -> bool:
-    return on_table(poly) and all(geo.gap(poly, q) >= min_gap for q in placed)
+    return on_table(poly) and all(_apart(poly, q, min_gap) for q in placed)
 
 
 def _rect(cat, key: str, variant: dict, x: float, y: float, yaw: float) -> tuple:
