@@ -69,11 +69,30 @@ def _collision_kw(obj):
     return dict(friction=list(c.friction), solref=list(c.solref), solimp=list(c.solimp), priority=1)
 
 
-def _add_lid(spec, body, obj, name, mat, mass):
+def top_radius(obj, meshes) -> float:
+    """Radius of the opening a round lid covers: the body's radius near its top.
+
+    Procedural walls reach min(ex, ey) / 2; a pack mesh (a kettle narrowing to
+    its lid) is measured: the 75th percentile of the distance from the cavity
+    axis of the visual vertices in the top 8 % of the height.
+    """
+    ex, ey, ez = obj.bbox
+    r = min(ex, ey) / 2
+    if meshes.source != "pack":
+        return r
+    v = meshes.visual.vert
+    top = v[v[:, 2] > 0.92 * v[:, 2].max()]
+    if len(top) < 8:
+        return r
+    rad = np.hypot(top[:, 0] - _cavity_x(obj), top[:, 1])
+    return float(np.clip(np.percentile(rad, 75), 0.3 * r, r))
+
+
+def _add_lid(spec, body, obj, name, mat, mass, meshes):
     ex, ey, ez = obj.bbox
     t = procedural.lid_thickness(ez)
     boxy = obj.category == "food_box" and obj.shape != "cylindrical"
-    hx, hy = (ex / 2, ey / 2) if boxy else (min(ex, ey) / 2,) * 2
+    hx, hy = (ex / 2, ey / 2) if boxy else (top_radius(obj, meshes),) * 2
     b = body.add_body(name=f"{name}_lid", pos=[-hx, 0, ez - t])
     b.add_joint(name=f"{name}_lid_hinge", type=_jt("HINGE"), axis=[0, -1, 0], range=[0, 1.9],
                 damping=0.02, armature=0.0005)
@@ -172,7 +191,7 @@ def add(spec, obj, meshes, palette) -> ObjectInfo:
         _geom(body, spec.find_default("collision"), name=f"{name}_collision{k}", type=_gt("MESH"),
               meshname=f"{name}_hull{k}", **kw)
     total, a = obj.aff.mass_g / 1000.0, obj.aff
-    lid = _add_lid(spec, body, obj, name, mat, LID_FRACTION * total) if a.lid else None
+    lid = _add_lid(spec, body, obj, name, mat, LID_FRACTION * total, meshes) if a.lid else None
     button = _add_button(spec, body, obj, name) if a.powered else None
     liquid = _add_liquid(spec, body, obj, name) if a.fillable else None
     rattle = _add_rattle(spec, body, obj, name, RATTLE_FRACTION * total) if a.moving_parts else None
