@@ -34,8 +34,9 @@ def test_baselines_on_a_generated_split(capsys, generated, tmp_path, split):
         assert cli.main(["baseline", "--data", str(generated), "--split", split, "--kind", kind,
                          "--out", str(pred)]) == 0
         capsys.readouterr()
-        scores[kind] = evaluate(capsys, generated, split, pred, "--strict", "--out", str(tmp_path / "r.md"),
-                                "--plot", str(tmp_path / "f.png"))
+        files = ["--out", str(tmp_path / "r.md"), "--plot", str(tmp_path / "f.png")] if kind == "oracle" else []
+        scores[kind] = evaluate(capsys, generated, split, pred, "--strict", *files)
+    assert (tmp_path / "f.png").stat().st_size > 0 and "| this run | 100.0 |" in (tmp_path / "r.md").read_text()
     o = scores["oracle"]
     assert [o[k] for k in ("SR", "VSR", "ISR", "HSR", "E_score", "A_acc")] == [1.0] * 6
     assert {t["task_id"] for t in o["per_task"]} == set(range(1, 23))
