@@ -36,13 +36,13 @@ def rows(data_dir, splits, seed: int, work: Path) -> list:
     return out
 
 
-def markdown(ours: list, meta: dict) -> str:
+def markdown(ours: list, meta: dict, seed: int = 0) -> str:
     lines = [TABLE_HEAD] + [headline_row(label, r) for label, r in PAPER]
     lines += [headline_row(label, r) for label, r in ours]
     counts = "; ".join(f"{label.split('(')[1][:-1]} {r['n']} ({r['n_valid']} valid)"
                        for label, r in ours if label.startswith("oracle"))
     head = (f"Dataset: preset {meta.get('preset', '?')}, seed {meta.get('seed', '?')}, version "
-            f"{meta.get('version', '?')}; instructions: {counts}. Rates in %, E = mean len(p)/len(gt) over "
+            f"{meta.get('version', '?')}; random baseline seed {seed}; instructions: {counts}. Rates in %, E = mean len(p)/len(gt) over "
             "valid successes, — where undefined.")
     return head + "\n\n" + "\n".join(lines) + "\n"
 
@@ -61,7 +61,7 @@ def main(argv=None) -> None:
     meta = data.load_split(a.data, a.splits.split(",")[0], scenes=False).meta
     if a.json:
         Path(a.json).write_text(json.dumps({label: r for label, r in ours}) + "\n")
-    print(markdown(ours, meta), end="")
+    print(markdown(ours, meta, a.seed), end="")
 
 
 if __name__ == "__main__":
