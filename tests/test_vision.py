@@ -18,9 +18,9 @@ def test_attrnet_is_resnet34_and_shapes():
     assert out["pos"].shape == (3, 2)
 
 
-def test_segnet_output_is_half_resolution():
+def test_segnet_output_is_image_resolution():
     out = nets.SegNet(8).eval()(torch.randn(2, 4, 80, 120))
-    assert out.shape == (2, 4, 40, 60)
+    assert out.shape == (2, 4, 80, 120)
 
 
 def _labels_image():
@@ -43,7 +43,7 @@ def test_decoding_the_targets_recovers_the_instances():
     lab = segment.decode(_ideal_output(seg)[0], seg.shape[1:])
     pred = segment.masks(lab)
     assert len(pred) == 3
-    m = segment.match(pred, {i: seg[0] == i for i in range(3)}, thresh=0.7)  # half resolution: 1 px edges
+    m = segment.match(pred, {i: seg[0] == i for i in range(3)}, thresh=0.9)
     assert sorted(m) == [0, 1, 2]
 
 
@@ -51,7 +51,7 @@ def test_segment_loss_is_lower_for_the_ideal_output():
     seg = _labels_image()
     tgt = [torch.from_numpy(t) for t in segment.targets(seg)]
     good = segment.loss(_ideal_output(seg), *tgt)
-    bad = segment.loss(torch.zeros(1, 4, 20, 30), *tgt)
+    bad = segment.loss(torch.zeros(1, 4, 40, 60), *tgt)
     assert good < bad
 
 
@@ -110,6 +110,9 @@ def test_inferred_records_load_in_the_engine():
     assert sc.objects[1].scale_factor == pytest.approx(0.45)  # small mug: the catalogue's small scale
     assert sc.objects[0].bbox[0] == pytest.approx(0.3403 * 0.6)
     assert rec["relationships"] == sc.relationships()
+    from v2a_sim.sim import scene as sim_scene
+    twin = sim_scene.build(rec)  # the twin accepts it too (procedural meshes for category files)
+    assert twin.mesh_source == ("procedural", "procedural")
 
 
 def test_inferred_records_follow_ground_truth_order():

@@ -112,7 +112,7 @@ def _infer_split(args, cfg, seg_net, attr_net) -> dict:
     frames = pipeline.detect(seg_net, split.rgb, split.depth)
     recs = []
     for row, masks in enumerate(tqdm(frames, desc=f"infer {args.split}", unit="scene", file=sys.stderr)):
-        dets = pipeline.describe(attr_net, split.rgb[row], split.depth[row], masks, cfg.crop)
+        dets = pipeline.describe(attr_net, split.rgb[row], split.depth[row], masks, cfg.crop, split.cam)
         recs.append(infer.scene_record(dets, split.records[row], split.seg[row]))
     infer.write_jsonl(args.out, recs)
     return {"out": args.out, "scenes": len(recs), "objects": sum(len(r["objects"]) for r in recs),
@@ -122,7 +122,7 @@ def _infer_split(args, cfg, seg_net, attr_net) -> dict:
 def _infer_frames(args, cfg, seg_net, attr_net) -> dict:
     import numpy as np
 
-    from v2a_sim.vision import data, infer, pipeline
+    from v2a_sim.vision import camera, data, infer, pipeline
     d = Path(args.frames)
     paths = {"rgb": d / "rgb.png", "depth": d / "depth.npy", "seg": d / "seg.png"}
     for k in ("rgb", "depth"):
@@ -132,7 +132,8 @@ def _infer_frames(args, cfg, seg_net, attr_net) -> dict:
         paths["seg"] = paths["rgb"]  # the label image is not used without ground truth
     rgb, depth, _ = data.read_images(paths)
     masks = pipeline.detect(seg_net, rgb[None], depth[None])[0]
-    rec = infer.scene_record(pipeline.describe(attr_net, rgb, depth, masks, cfg.crop))
+    cam = camera.scene_camera(str(d / "camera.json"))
+    rec = infer.scene_record(pipeline.describe(attr_net, rgb, depth, masks, cfg.crop, cam))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     infer.write_jsonl(out, [rec])

@@ -1,7 +1,7 @@
 """The scene camera as a pinhole model: pixels plus depth to table coordinates.
 
-The renderer's ``scene_cam`` (v2a_sim.sim.scene: CAMERA_POS, CAMERA_TARGET,
-CAMERA_FOVY, look-at with world z up) is a MuJoCo camera: it looks along its
+The renderer's ``scene_cam`` (read from the compiled twin, or from a
+``camera.json`` written beside the images) is a MuJoCo camera: it looks along its
 -z axis with +y up, the vertical field of view is ``fovy``, the principal
 point is the image centre and square pixels, so ``f = (H / 2) / tan(fovy / 2)``.
 Depth images hold metres along the view axis (not along the ray), so a pixel
@@ -15,6 +15,9 @@ the attribute network may add a learnt residual.
 """
 from __future__ import annotations
 
+import json
+from functools import lru_cache
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -26,17 +29,25 @@ class Camera(NamedTuple):
     fovy: float  # degrees
 
 
-def scene_camera() -> Camera:
-    """The renderer's scene camera, read from the twin's constants."""
+@lru_cache(maxsize=8)
+def scene_camera(sidecar: str | None = None) -> Camera:
+    """The scene camera: from a ``camera.json`` beside the images when there is one
+    ({"pos": [3], "rot": 3x3 world-from-camera, "fovy": degrees}), else read from
+    the compiled twin (``scene_cam`` of v2a_sim.sim.scene) as the code stands now."""
+    if sidecar and Path(sidecar).is_file():
+        d = json.loads(Path(sidecar).read_text())
+        return Camera(tuple(d["pos"]), tuple(map(tuple, d["rot"])), float(d["fovy"]))
+    import mujoco
+
     from v2a_sim.sim import scene as sim_scene
-    pos = np.asarray(sim_scene.CAMERA_POS, float)
-    f = np.asarray(sim_scene.CAMERA_TARGET, float) - pos
-    f /= np.linalg.norm(f)
-    x = np.cross(f, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(-f, x)
-    rot = np.stack([x, y, -f], 1)
-    return Camera(tuple(pos), tuple(map(tuple, rot)), float(sim_scene.CAMERA_FOVY))
+    twin = sim_scene.build({"objects": [{"file": "mug1", "3d_coords": [0.45, 0.0, 0.0], "size": "medium-sized",
+                                         "material": "ceramic", "colour": "red"}]}, "procedural")
+    data = mujoco.MjData(twin.model)
+    mujoco.mj_forward(twin.model, data)
+    cid = twin.model.camera("scene_cam").id
+    rot = data.cam_xmat[cid].reshape(3, 3)
+    return Camera(tuple(map(float, data.cam_xpos[cid])), tuple(tuple(map(float, r)) for r in rot),
+                  float(twin.model.cam_fovy[cid]))
 
 
 def focal(cam: Camera, height: int) -> float:

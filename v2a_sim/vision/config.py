@@ -34,7 +34,7 @@ class Config:
 
 CONFIGS = {
     # <= 15 min on the 2-core machine with ~300 train scenes at 240x160 (the run reported).
-    "short": Config(seg_epochs=6, attr_epochs=8, train_limit=300),
+    "short": Config(seg_epochs=8, attr_epochs=8, train_limit=300),
     # <= 60 min on the 2-core machine: ~600 train scenes at 240x160.
     "small": Config(seg_epochs=15, attr_epochs=20, train_limit=600),
     # The full configuration: the original ResNet-34 width, 480x320 renders, all train scenes.

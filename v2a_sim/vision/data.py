@@ -41,6 +41,11 @@ class Split(NamedTuple):
     obj: np.ndarray  # (M, 2) int64 (scene row, object index)
     missing: int  # scenes without rendered files
     invisible: int  # objects with no visible pixel
+    cam: camera.Camera  # the camera of the images (camera.json beside them, else the twin's)
+
+
+def camera_for(split_dir) -> camera.Camera:
+    return camera.scene_camera(str(Path(split_dir) / "images" / "camera.json"))
 
 
 def image_paths(split_dir: Path, index: int) -> dict:
@@ -165,7 +170,7 @@ def _read_split(split_dir: Path, limit, size: int, progress: bool) -> dict:
         raise V2AError(f"no rendered scenes in {split_dir} (run: v2a render --data "
                        f"{split_dir.parent} --split {split_dir.name})")
     rgb, depth, seg = (np.stack(a) for a in zip(*imgs))
-    ent = object_entries(kept, rgb, depth, seg, camera.scene_camera(), size)
+    ent = object_entries(kept, rgb, depth, seg, camera_for(split_dir), size)
     return dict(records=np.asarray([json.dumps(r) for r in kept]), rgb=rgb, depth=depth, seg=seg,
                 missing=missing, **ent)
 
@@ -177,11 +182,14 @@ def load(data_dir, split: str, limit: int | None = None, size: int = CROP, progr
     rendered = len(list((split_dir / "images").glob("*_rgb.png")))
     cache = split_dir / f"vision_cache_n{limit if limit is not None else 'all'}_r{rendered}_c{size}.npz"
     jsonl = split_dir / "scenes.jsonl"
-    if cache.is_file() and jsonl.is_file() and cache.stat().st_mtime >= jsonl.stat().st_mtime:
+    newest = max(jsonl.stat().st_mtime if jsonl.is_file() else 0.0,
+                 (split_dir / "images").stat().st_mtime if (split_dir / "images").is_dir() else 0.0)
+    if cache.is_file() and cache.stat().st_mtime >= newest:
         with np.load(cache, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
     else:
         arrays = _read_split(split_dir, limit, size, progress)
         _atomic_savez(cache, **arrays)
     recs = [json.loads(str(s)) for s in arrays.pop("records")]
-    return Split(recs, **{k: (int(v) if k in ("missing", "invisible") else v) for k, v in arrays.items()})
+    return Split(recs, **{k: (int(v) if k in ("missing", "invisible") else v) for k, v in arrays.items()},
+                 cam=camera_for(split_dir))

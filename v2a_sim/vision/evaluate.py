@@ -35,7 +35,8 @@ def end_to_end(seg_net, attr_net, split: data.Split, crop: int) -> dict:
         n_pred += len(masks)
         gts = {i: split.seg[row] == i for (r, i) in gt_y if r == row}
         m = segment.match(masks, gts)
-        dets = pipeline.describe(attr_net, split.rgb[row], split.depth[row], [masks[p] for p in m.values()], crop)
+        dets = pipeline.describe(attr_net, split.rgb[row], split.depth[row], [masks[p] for p in m.values()], crop,
+                                     split.cam)
         for (g, _), det in zip(m.items(), dets):
             n_matched += 1
             for k, a in enumerate(labels.ATTRS):

@@ -1,9 +1,10 @@
 """The two networks, in plain torch (no torchvision).
 
-``SegNet``: a compact U-Net on RGB-D at half resolution after a stride-2 stem.
-Four output maps per pixel (Panoptic-DeepLab style instance coding):
+``SegNet``: a compact U-Net on RGB-D (stride-2 stem, three more levels, and
+a thin full-resolution branch so knives and forks a few pixels wide keep
+their own masks).  Four output maps per image pixel (Panoptic-DeepLab style instance coding):
 foreground logit, instance-centre heatmap logit, and the (dy, dx) offset in
-half-resolution pixels from the pixel to its instance's centre.
+pixels from the pixel to its instance's centre.
 
 ``AttrNet``: a ResNet-34 (BasicBlocks 3-4-6-3, the torchvision layout) on a
 6-channel input (the masked object crop stacked with the whole image), with
@@ -35,7 +36,10 @@ class SegNet(nn.Module):
                                    for i in range(3)])
         self.up = nn.ModuleList([nn.Sequential(_cbr(w[i + 1] + w[i], w[i]), _cbr(w[i], w[i]))
                                  for i in reversed(range(3))])
-        self.head = nn.Conv2d(w[0], 4, 1)
+        half = max(w[0] // 2, 4)
+        self.full = _cbr(in_ch, half)
+        self.last = _cbr(w[0] + half, half)
+        self.head = nn.Conv2d(half, 4, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         skips = [self.stem(x)]
@@ -46,7 +50,8 @@ class SegNet(nn.Module):
             s = skips.pop()
             y = F.interpolate(y, size=s.shape[-2:], mode="nearest")
             y = u(torch.cat([y, s], 1))
-        return self.head(y)
+        y = F.interpolate(y, size=x.shape[-2:], mode="nearest")
+        return self.head(self.last(torch.cat([y, self.full(x)], 1)))
 
 
 class Block(nn.Module):

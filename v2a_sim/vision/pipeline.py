@@ -45,11 +45,11 @@ def inputs(rgb, depth, masks: list, crop: int, cam=None) -> tuple:
     return np.asarray(crops, np.uint8).reshape(-1, 6, crop, crop), np.asarray(feats, np.float32), np.asarray(geo)
 
 
-def describe(attr_net, rgb, depth, masks: list, crop: int) -> list:
+def describe(attr_net, rgb, depth, masks: list, crop: int, cam=None) -> list:
     """Detections of one frame's masks."""
     if not masks:
         return []
-    crops, feats, geo = inputs(rgb, depth, masks, crop)
+    crops, feats, geo = inputs(rgb, depth, masks, crop, cam)
     pred = train.predict_attrs(attr_net, torch.from_numpy(crops), torch.from_numpy(np.nan_to_num(feats)))
     classes = labels.vocab().classes
     out = []
@@ -60,6 +60,6 @@ def describe(attr_net, rgb, depth, masks: list, crop: int) -> list:
     return out
 
 
-def run(seg_net, attr_net, rgb: np.ndarray, depth: np.ndarray, crop: int) -> list:
+def run(seg_net, attr_net, rgb: np.ndarray, depth: np.ndarray, crop: int, cam=None) -> list:
     """Per frame, its detections."""
-    return [describe(attr_net, rgb[i], depth[i], ms, crop) for i, ms in enumerate(detect(seg_net, rgb, depth))]
+    return [describe(attr_net, rgb[i], depth[i], ms, crop, cam) for i, ms in enumerate(detect(seg_net, rgb, depth))]

@@ -1,12 +1,12 @@
 """Instance coding for SegNet: targets, loss and decoding into instance masks.
 
-Targets at the network's output resolution (half the image): foreground
+Targets at image resolution: foreground
 (any object pixel), a Gaussian heatmap around each instance's centre of mass
 (sigma ``SIGMA`` pixels) and, on foreground pixels, the (dy, dx) offset to
 that centre.  Decoding: foreground where p > 0.5; centres are heatmap peaks
-(3x3 local maxima above ``PEAK``); each foreground pixel joins the centre
-nearest to pixel + predicted offset; the half-resolution labels are scaled
-back to the image with nearest-neighbour; instances under ``MIN_PIXELS``
+(5x5 local maxima above ``PEAK``); each connected foreground region is one
+instance unless two or more centres each win enough of its pixels (pixel +
+predicted offset nearest the centre), then it is split between them; instances under ``MIN_PIXELS``
 image pixels are dropped.
 """
 from __future__ import annotations
@@ -15,9 +15,10 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-SIGMA = 2.0
+SIGMA = 4.0
 PEAK = 0.3
 MIN_PIXELS = 6
+MIN_VOTES = 12  # pixels a centre must win to split a region
 MAX_OBJECTS = 250  # labels >= this are background / table / arm
 
 
@@ -29,8 +30,8 @@ def net_input(rgb: np.ndarray, depth: np.ndarray) -> torch.Tensor:
 
 
 def targets(seg: np.ndarray) -> tuple:
-    """(fg (N,h,w), heat (N,h,w), offset (N,2,h,w)) float32 at half resolution."""
-    lab = seg[:, ::2, ::2]
+    """(fg (N,H,W), heat (N,H,W), offset (N,2,H,W)) float32 at image resolution."""
+    lab = seg
     n, h, w = lab.shape
     fg = (lab < MAX_OBJECTS).astype(np.float32)
     heat = np.zeros((n, h, w), np.float32)
@@ -48,7 +49,7 @@ def targets(seg: np.ndarray) -> tuple:
 
 
 def loss(out: torch.Tensor, fg, heat, off) -> torch.Tensor:
-    l_fg = F.binary_cross_entropy_with_logits(out[:, 0], fg)
+    l_fg = F.binary_cross_entropy_with_logits(out[:, 0], fg, pos_weight=torch.tensor(3.0))
     p = torch.sigmoid(out[:, 1])
     l_heat = ((p - heat) ** 2 * (1.0 + 9.0 * heat)).mean() * 10.0
     m = fg.unsqueeze(1)
@@ -57,23 +58,43 @@ def loss(out: torch.Tensor, fg, heat, off) -> torch.Tensor:
 
 
 def decode(out: torch.Tensor, shape: tuple) -> np.ndarray:
-    """Instance labels (H, W) int16 (-1 background, 0..K-1 instances) of one output (4, h, w)."""
-    fg = torch.sigmoid(out[0]) > 0.5
+    """Instance labels (H, W) int16 (-1 background, 0..K-1 instances) of one output (4, h, w).
+
+    Connected foreground regions are the first cut; a region is split between
+    centres only where at least two heatmap peaks each win ``MIN_VOTES`` of its
+    pixels (pixel + offset nearest the peak), so thin objects with a weak peak
+    keep their own region.
+    """
+    import cv2
+    fg = (torch.sigmoid(out[0]) > 0.5).numpy()
     heat = torch.sigmoid(out[1])
-    peaks = (heat == F.max_pool2d(heat[None, None], 3, 1, 1)[0, 0]) & (heat > PEAK)
-    cy, cx = torch.nonzero(peaks, as_tuple=True)
-    h, w = fg.shape
-    lab = torch.full((h, w), -1, dtype=torch.int64)
-    if len(cy) and fg.any():
-        py, px = torch.nonzero(fg, as_tuple=True)
-        ty, tx = py + out[2][fg], px + out[3][fg]
-        d = (ty[:, None] - cy[None].float()) ** 2 + (tx[:, None] - cx[None].float()) ** 2
-        lab[py, px] = d.argmin(1)
+    peaks = (heat == F.max_pool2d(heat[None, None], 5, 1, 2)[0, 0]) & (heat > PEAK)
+    centres = torch.nonzero(peaks).float().numpy()
+    n_comp, comp = cv2.connectedComponents(fg.astype(np.uint8), connectivity=8)
+    lab = np.full(fg.shape, -1, np.int64)
+    off = out[2:].numpy()
+    nxt = 0
+    for c in range(1, n_comp):
+        ys, xs = np.nonzero(comp == c)
+        if len(centres):
+            ty, tx = ys + off[0, ys, xs], xs + off[1, ys, xs]
+            win = ((ty[:, None] - centres[None, :, 0]) ** 2 + (tx[:, None] - centres[None, :, 1]) ** 2).argmin(1)
+            ids, counts = np.unique(win, return_counts=True)
+            keep = ids[counts >= MIN_VOTES]
+        else:
+            keep = ()
+        if len(keep) < 2:
+            lab[ys, xs] = nxt
+            nxt += 1
+            continue
+        d = ((ty[:, None] - centres[None, keep, 0]) ** 2 + (tx[:, None] - centres[None, keep, 1]) ** 2)
+        lab[ys, xs] = nxt + d.argmin(1)
+        nxt += len(keep)
     H, W = shape
-    ys = np.minimum(np.arange(H) * h // H, h - 1)
-    xs = np.minimum(np.arange(W) * w // W, w - 1)
-    full = lab.numpy()[ys][:, xs]
-    return _relabel(full)
+    h, w = fg.shape
+    if (h, w) != (H, W):  # nearest-neighbour to the image size
+        lab = lab[np.minimum(np.arange(H) * h // H, h - 1)][:, np.minimum(np.arange(W) * w // W, w - 1)]
+    return _relabel(lab)
 
 
 def _relabel(full: np.ndarray) -> np.ndarray:
