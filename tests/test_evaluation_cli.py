@@ -131,3 +131,13 @@ def test_blind_prior_plan_shapes():
     plan = baselines.blind_prior("push the mug to the left of the bowl to the right")
     assert plan[-1] == "move::right"
     assert baselines.named_objects("put the glass bowl into the wine glass") == [("bowl", "glass"), ("wine_glass", "")]
+
+
+def test_table_puts_baselines_beside_the_paper(capsys, tmp_path):
+    from v2a_sim.evaluation import table
+    root = synthetic.write(tmp_path / "d", "test", n_scenes=4, per_scene=6, seed=2)
+    table.main(["--data", str(root), "--splits", "test", "--work", str(tmp_path / "w")])
+    out = capsys.readouterr().out
+    assert "| paper: Text LSTM (test) | 32.1 | 3.1 | 61.1 | 5.9 | 1.09 | 12.4 |" in out
+    assert "| oracle (test) | 100.0 | 100.0 | 100.0 | 100.0 | 1.00 | 100.0 |" in out
+    assert "| invalid (test) |" in out and "| blind-prior (test) |" in out and "seed 2" in out
