@@ -147,3 +147,15 @@ def test_bad_input_exits_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("v2a: error:") and "\n" not in err
+
+
+def test_render_split_workers_give_the_same_bytes(tmp_path, capsys):
+    data = _split(tmp_path, 3)
+    base = ["render", "--data", str(data), "--split", "test", "--width", "160", "--height", "120"]
+    assert main(base + ["--workers", "2"]) == 0
+    img = data / "test" / "images"
+    two = {p.name: p.read_bytes() for p in img.iterdir()}
+    for p in img.iterdir():
+        p.unlink()
+    assert main(base) == 0
+    assert {p.name: p.read_bytes() for p in img.iterdir()} == two and len(two) == 9

@@ -23,6 +23,7 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="output directory (with --scene)")
     p.add_argument("--split", metavar="S", help="split to render (with --data)")
     p.add_argument("--limit", type=int, metavar="N", help="render at most the first N scenes")
+    p.add_argument("--workers", type=int, default=1, metavar="K", help="processes rendering in parallel (with --data)")
     p.add_argument("--width", type=int, default=480)
     p.add_argument("--height", type=int, default=320)
     p.add_argument("--camera", default="scene_cam", help="camera name (scene_cam, top_cam, wrist_cam)")
@@ -49,6 +50,14 @@ def _records(path: Path, limit):
     return out
 
 
+def _render_one(job) -> int:
+    """Worker: render one scene record (each process has its own GL context)."""
+    from v2a_sim.sim import render as R
+    index, rec, images, kw = job
+    R.render_scene(rec, images, prefix=f"{index}_", **kw)
+    return index
+
+
 def _render_split(args, kw) -> dict:
     from tqdm import tqdm
 
@@ -57,19 +66,27 @@ def _render_split(args, kw) -> dict:
         raise V2AError("--data needs --split S")
     if args.limit is not None and args.limit < 0:
         raise V2AError("--limit must be >= 0")
+    if args.workers < 1:
+        raise V2AError("--workers must be >= 1")
     split_dir = Path(args.data) / args.split
     images = split_dir / "images"
     records = _records(split_dir / "scenes.jsonl", args.limit)
-    done = skipped = 0
-    for index, rec in tqdm(records, desc=f"render {args.split}", unit="scene", disable=None):
-        paths = R.output_paths(images, f"{index}_")
-        if all(p.is_file() for p in paths.values()):
-            skipped += 1
-            continue
-        R.render_scene(rec, images, prefix=f"{index}_", **kw)
-        done += 1
-    return {"split": args.split, "dir": str(images), "scenes": len(records), "rendered": done,
-            "skipped": skipped}
+    todo = [(i, rec, images, kw) for i, rec in records
+            if not all(p.is_file() for p in R.output_paths(images, f"{i}_").values())]
+    bar = tqdm(total=len(todo), desc=f"render {args.split}", unit="scene", disable=None)
+    if args.workers == 1 or len(todo) < 2:
+        for job in todo:
+            _render_one(job)
+            bar.update()
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(args.workers, mp_context=mp.get_context("spawn")) as pool:
+            for _ in pool.map(_render_one, todo, chunksize=4):
+                bar.update()
+    bar.close()
+    return {"split": args.split, "dir": str(images), "scenes": len(records), "rendered": len(todo),
+            "skipped": len(records) - len(todo)}
 
 
 def run(args) -> int:
