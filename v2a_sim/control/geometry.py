@@ -77,7 +77,7 @@ def approach_yaw(ph, i: int, avoid) -> float:
     must be straddled) and keeps the one with the most clearance.
     """
     base, width = narrow_yaw(ph, i)
-    if not straddles(ph, i):
+    if width > FINGER_SPAN:  # too wide to put the fingers either side: the table's x axis
         base = 0.0
     avoid = [j for j in avoid if j != i]
     if not avoid:
@@ -98,3 +98,44 @@ def cavity(ph, j: int) -> tuple:
     centre = p[:2] + r[:2, 0] * cx
     floor = p[2] + max(o.bbox[2] - a.depth, 0.0)
     return centre, a.opening / 2.0, floor, p[2] + o.bbox[2]
+
+
+def ray_down(ph, xy, top: float = 0.6):
+    """(object index or -1, hit height) of a vertical ray onto the scene's collision geoms at xy."""
+    import mujoco
+    gid = np.zeros(1, dtype=np.int32)
+    groups = np.array([0, 0, 0, 1, 0, 0], dtype=np.uint8)  # collision geoms only (group 3)
+    arm_root = ph.model.body("link0").id
+    d = mujoco.mj_ray(ph.model, ph.data, np.array([xy[0], xy[1], top]), np.array([0.0, 0.0, -1.0]),
+                      groups, 0, arm_root, gid)
+    if d < 0 or gid[0] < 0:
+        return -1, 0.0
+    return int(ph.owner[gid[0]]), top - float(d)
+
+
+def flat_spot(ph, i: int, patch: float = 0.01) -> tuple:
+    """(xy, height) of the flat patch on object i's top nearest its centre (for the suction cup).
+
+    Rays on a grid over the footprint; a spot counts when it and its four
+    neighbours ``patch`` away all hit object i within 3 mm of one height.
+    """
+    c = ph.obj_pos(i)[:2]
+    o = ph.scene.objects[i]
+    yaw = ph.obj_yaw(i)
+    ux, uy = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
+    best = None
+    for a in np.linspace(-0.4, 0.4, 9):
+        for b in np.linspace(-0.4, 0.4, 9):
+            xy = c + a * o.bbox[0] * ux + b * o.bbox[1] * uy
+            k, z = ray_down(ph, xy)
+            if k != i:
+                continue
+            ok = all(ray_down(ph, xy + patch * v)[0] == i and abs(ray_down(ph, xy + patch * v)[1] - z) < 0.003
+                     for v in (ux, -ux, uy, -uy))
+            if ok:
+                d = float(np.linalg.norm(xy - c))
+                if best is None or d < best[0]:
+                    best = (d, xy, z)
+    if best is None:
+        return None
+    return best[1], best[2]

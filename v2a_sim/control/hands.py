@@ -66,7 +66,8 @@ def grasp(rig, grip: str) -> dict:
             if ph.cup_touches(i):
                 break
             rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2)
-        ph.set_suction(0.06, on=True)
+        # vacuum regulated to 4x the object's catalogue weight (a full 36 N pull flings light parts)
+        ph.set_suction(0.06, on=True, force=max(4.0, 4.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0))
         rig.tick(15, rig.allowed(i))
         if not ph.cup_touches(i):
             ph.set_suction(0.0, on=False)

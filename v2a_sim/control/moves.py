@@ -138,6 +138,11 @@ def lower_at(rig, j: int, avoid) -> dict:
     rig.turn(yaw, allowed=rig.allowed())
     c = ph.obj_pos(j)
     z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
+    if ph.scene.objects[j].aff.grip == "attach" and not straddle:
+        spot = geo.flat_spot(ph, j)  # where the suction cup can seal
+        if spot is not None:
+            c = np.array([spot[0][0], spot[0][1], c[2]])
+            z = spot[1] + HOVER
     p = ph.tcp_pos()
     rig.go([c[0], c[1], p[2]], allowed=rig.allowed())
     above = c[2] + ph.height[j] + 0.04

@@ -19,12 +19,18 @@ from v2a_sim.sim import arm as arm_mod
 from v2a_sim.sim import scene as scene_mod
 from v2a_sim.sim import suction
 
+from . import vacuum
+
 G = 9.81
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
 
 
 def tune(model) -> None:
-    """Run-time settings of the compiled model (the builder's file stays as it is)."""
+    """Run-time settings of the compiled model (the builder's file stays as it is).
+
+    (The suction pull is applied by :mod:`.vacuum`, whose seal test tolerates
+    the contact equilibrium at the cup's margin.)
+    """
     model.opt.timestep = 0.002
     model.opt.noslip_iterations = 0
 
@@ -89,7 +95,7 @@ class Physics:
         mujoco.mj_setConst(m, self.scratch)
         mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
         d.xfrc_applied[:] = 0.0
-        self.suction_on = False
+        self.suction_on, self.suction_force = False, suction.SUCTION_N
         mujoco.mj_forward(m, d)
         self.time_steps = 0
 
@@ -102,7 +108,7 @@ class Physics:
         """
         for _ in range(ticks):
             if self.suction_on:
-                suction.apply(self.model, self.data, True)
+                vacuum.apply(self.model, self.data, True, self.suction_force)
             mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
         self.time_steps += SUBSTEPS * ticks
         return bool(np.isfinite(self.data.qpos[self.arm_qadr[0]]))
@@ -134,10 +140,12 @@ class Physics:
         else:
             m.actuator_forcerange[self.finger_act] = [[-force, force]] * 2
 
-    def set_suction(self, extend: float, on: bool) -> None:
+    def set_suction(self, extend: float, on: bool, force: float = suction.SUCTION_N) -> None:
+        """Cup extension (m) and vacuum; ``force`` is the regulated pull (N, at most the cup's 36 N)."""
         self.data.ctrl[self.suction_ext] = float(np.clip(extend, 0.0, 0.06))
+        self.suction_force = float(min(force, suction.SUCTION_N))
         if self.suction_on and not on:
-            suction.apply(self.model, self.data, False)
+            vacuum.apply(self.model, self.data, False, 0.0)
         self.suction_on = bool(on)
 
     def finger_opening(self) -> float:
@@ -238,7 +246,7 @@ class Physics:
 
     def cup_touches(self, i: int) -> bool:
         """The suction cup is within its sealing margin of object i."""
-        body, _ = suction.touching(self.model, self.data)
+        body, _ = vacuum.touching(self.model, self.data)
         return body >= 0 and self.model.body_rootid[body] == self.model.body_rootid[self.body_of[i]]
 
     def contact_forces(self, i: int) -> np.ndarray:
