@@ -68,23 +68,26 @@ def hand_clearance(ph, i: int, yaw: float, others) -> float:
     return best
 
 
-def approach_yaw(ph, i: int, avoid) -> float:
-    """Finger yaw for lowering at object i: its narrow axis; turned away from avoided objects.
+def approach_yaw(ph, i: int, avoid, clearance: float = 0.04) -> float:
+    """Finger yaw for lowering at object i, turned away from the objects the controller must mind.
 
-    With nothing to avoid the controller takes the default (narrow axis, or the
-    table's x axis for a wide object).  With an avoid set it tries yaws in
-    15-degree steps (within 30 degrees of the narrow axis when the object
-    must be straddled) and keeps the one with the most clearance.
+    As the engine's rule: a neighbour whose footprint is farther than the
+    clearance from i is the controller's own business (it turns the 20 cm hand
+    away from it), a close one only when the plan lists it in ``avoid``; a
+    close neighbour not listed is not looked for, and is touched if it is in
+    the hand's way.  Yaws are tried in 15-degree steps (within 30 degrees of
+    the narrow axis when the fingers must straddle an elongated object).
     """
     base, width = narrow_yaw(ph, i)
     if width > FINGER_SPAN:  # too wide to put the fingers either side: the table's x axis
         base = 0.0
-    avoid = [j for j in avoid if j != i]
-    if not avoid:
+    mind = [j for j in range(ph.n) if j != i and (j in avoid or footprint_gap(ph, i, j) >= clearance)]
+    if not mind:
         return base
-    span = 2 if straddles(ph, i) and width < 0.9 * max(ph.scene.objects[i].bbox[:2]) else 6
+    elongated = straddles(ph, i) and width < 0.8 * max(ph.scene.objects[i].bbox[:2])
+    span = 2 if elongated else 6
     cands = [base + k * math.pi / 12 for k in range(-span, span + 1)]
-    return max(cands, key=lambda y: (round(hand_clearance(ph, i, y, avoid), 4), -abs(y - base)))
+    return max(cands, key=lambda y: (round(min(hand_clearance(ph, i, y, mind), 0.03), 3), -abs(y - base)))
 
 
 def cavity(ph, j: int) -> tuple:

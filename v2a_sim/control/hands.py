@@ -313,8 +313,13 @@ def flip(rig, _=None) -> dict:
 
 def _flip_plan(rig, tilts) -> tuple:
     """(tcp point, tilt sign) where the whole half turn is reachable: IK checked before moving."""
-    p0 = rig.ph.tcp_pos()
-    for dz in (0.08, 0.05, 0.02, 0.11, 0.0):
+    ph = rig.ph
+    p0 = ph.tcp_pos()
+    # turned over, hand and wrist reach 24 cm below the tcp: keep them 2 cm above what stands near
+    near = [ph.obj_pos(j)[2] + ph.height[j] for j in range(ph.n) if j != rig.held
+            and np.linalg.norm(ph.obj_pos(j)[:2] - p0[:2]) < 0.2]
+    zmin = max(near, default=0.0) + 0.26
+    for dz in sorted((0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.2), key=lambda v: (p0[2] + v < zmin, v)):
         for sign in (1.0, -1.0):
             q = rig.q
             ok = True

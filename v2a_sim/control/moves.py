@@ -139,8 +139,8 @@ def lower_at(rig, j: int, avoid) -> dict:
     c = ph.obj_pos(j)
     z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
     if ph.scene.objects[j].aff.grip == "attach" and not straddle:
-        spot = geo.flat_spot(ph, j)  # where the suction cup can seal
-        if spot is not None:
+        spot = geo.flat_spot(ph, j)  # where the suction cup can seal, near the centre of mass
+        if spot is not None and np.linalg.norm(spot[0] - c[:2]) < 0.03:
             c = np.array([spot[0][0], spot[0][1], c[2]])
             z = spot[1] + HOVER
     p = ph.tcp_pos()
