@@ -59,13 +59,19 @@ class Bundle:
             return [r or ["INVALID"] for r in rows]
         return [symbolic.plan_from_tokens(r, it.scene, cache) for r, it in zip(rows, items)]
 
+    def slots(self):
+        """Object slots for factored greedy decoding (``config["factored"]``), else None."""
+        if not isinstance(self.out, PlanSpace) or not self.config.get("factored", True):
+            return None
+        return (self.out.n_fixed, self.out.max_objects, 2)
+
     def predict(self, items: list, batch_size: int = 128) -> list:
         from .data import batches
         self.net.eval()
         out, cache = [], {}
         with torch.no_grad():
             for b in batches(items, lambda it: self.encode(it, False), batch_size):
-                ids, _ = decode.run(self.net, b, self.mask, self.config["max_len"])
+                ids, _ = decode.run(self.net, b, self.mask, self.config["max_len"], slots=self.slots())
                 out += self.plans(ids, b.items, cache)
         return out
 

@@ -18,7 +18,7 @@ from engine.errors import V2AError
 
 BASE = {
     "emb": 64, "hidden": 128, "proj": 128, "max_objects": 10, "max_len": 32,
-    "scene_source": "gt",
+    "scene_source": "gt", "factored": True,
     "sup_fraction": 0.03, "sup_max": 3000, "valid_ratio": 0.5,
     "lr": 1e-3, "batch": 32, "epochs": 60, "patience": 5, "val_max": 1000,
     "rl_lr": 1e-5, "rl_batch": 64, "rl_epochs": 1, "reward_valid": 5.0, "reward_invalid": 0.2,

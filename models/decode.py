@@ -47,8 +47,24 @@ def nll(model, batch, mask) -> torch.Tensor:
     return tok.sum() / (tgt != PAD).sum().clamp(min=1)
 
 
-def run(model, batch, mask, max_len: int, sample: bool = False, generator=None) -> tuple:
-    """Decode a batch: (ids B x T, summed log-prob per sequence B). Greedy unless ``sample``."""
+def factored_argmax(lp: torch.Tensor, slots: tuple | None) -> torch.Tensor:
+    """Greedy over (kind, object): the object slots of a kind compete as one choice
+    (their summed probability) with every fixed token, then the best object of the
+    winning kind is taken. ``slots`` = (first slot id, objects per kind, kinds)."""
+    if slots is None:
+        return lp.argmax(-1)
+    first, m, k = slots
+    p = lp.exp()
+    kinds = p[:, first:first + m * k].reshape(-1, k, m)
+    scores = torch.cat([p[:, :first], kinds.sum(-1)], -1)
+    best = scores.argmax(-1)
+    obj = kinds.argmax(-1).gather(1, (best - first).clamp(min=0, max=k - 1)[:, None]).squeeze(1)
+    return torch.where(best < first, best, first + (best - first) * m + obj)
+
+
+def run(model, batch, mask, max_len: int, sample: bool = False, generator=None, slots=None) -> tuple:
+    """Decode a batch: (ids B x T, summed log-prob per sequence B). Greedy unless ``sample``;
+    greedy is over (kind, object) when ``slots`` is given (see ``factored_argmax``)."""
     st = model.start(batch)
     b = batch.text.shape[0]
     prev = torch.full((b,), BOS, dtype=torch.long)
@@ -61,7 +77,7 @@ def run(model, batch, mask, max_len: int, sample: bool = False, generator=None) 
             logits = torch.full_like(logits, NEG)
             logits[:, EOS] = 0.0
         lp = F.log_softmax(logits, -1)
-        nxt = torch.multinomial(lp.exp(), 1, generator=generator).squeeze(1) if sample else lp.argmax(-1)
+        nxt = torch.multinomial(lp.exp(), 1, generator=generator).squeeze(1) if sample else factored_argmax(lp, slots)
         nxt = torch.where(done, torch.full_like(nxt, EOS), nxt)
         logp = logp + torch.where(done, torch.zeros(b), lp.gather(1, nxt[:, None]).squeeze(1))
         out.append(nxt)

@@ -150,3 +150,14 @@ def test_reinforce_runs_and_reports_throughput(ds):
     r = train.reinforce(b, items, items[:16], dict(cfg, rl_epochs=1), seed=0, deadline=float("inf"))
     assert r["reward_calls"] == len(items) and r["engine_rewards_per_s"] > 0
     assert r["steps"] == -(-len(items) // cfg["rl_batch"])
+
+
+def test_factored_argmax_prefers_a_kind_over_a_single_token():
+    # fixed tokens 0..2, then 2 kinds x 3 objects; INVALID-like token 2 has 0.3, move kind 0.45 in total
+    p = torch.tensor([[0.0, 0.1, 0.3, 0.15, 0.2, 0.1, 0.05, 0.05, 0.05]])
+    assert decode.factored_argmax(p.log(), None).item() == 2
+    assert decode.factored_argmax(p.log(), (3, 3, 2)).item() == 4  # move kind, its best object
+    q = torch.tensor([[0.0, 0.6, 0.1, 0.1, 0.05, 0.05, 0.02, 0.03, 0.05]])
+    assert decode.factored_argmax(q.log(), (3, 3, 2)).item() == 1
+    r = torch.tensor([[0.0, 0.1, 0.1, 0.1, 0.05, 0.05, 0.1, 0.4, 0.1]])
+    assert decode.factored_argmax(r.log(), (3, 3, 2)).item() == 7  # avoid kind, object 1

@@ -14,6 +14,7 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="CKPT", help="checkpoint file to write")
     p.add_argument("--config", default="small", metavar="NAME", help="paper, small or tiny (default small)")
     p.add_argument("--epochs", type=int, metavar="N", help="supervised epochs at most (default: the config's)")
+    p.add_argument("--patience", type=int, metavar="N", help="epochs without a better val NLL before stopping")
     p.add_argument("--rl-epochs", type=int, metavar="N", help="REINFORCE passes over train (0 = none)")
     p.add_argument("--time-limit", type=float, metavar="S", help="wall-clock budget in seconds")
     p.add_argument("--seed", type=int, default=0, metavar="S")
@@ -30,7 +31,8 @@ def run(args) -> int:
     import torch
     from models import bundle, configs, train
     torch.set_num_threads(args.threads)
-    cfg = configs.get(args.config, epochs=args.epochs, rl_epochs=args.rl_epochs, time_limit_s=args.time_limit)
+    cfg = configs.get(args.config, epochs=args.epochs, rl_epochs=args.rl_epochs, time_limit_s=args.time_limit,
+                      patience=args.patience)
     b, info = train.train(args.model, args.data, cfg, args.seed)
     bundle.save(b, args.out, extra=json.loads(json.dumps(info)))
     print(f"wrote {args.out}", file=sys.stderr)
