@@ -4,8 +4,8 @@ The catalogue's hidden values become MuJoCo contact parameters, so the
 measuring primitives read physical quantities:
 - roughness  -> sliding friction coefficient mu (object geoms have priority 1,
   so contacts with the table, fingers and suction cup use the object's mu);
-- stiffness  -> contact time constant: log-linear from 0.010 s (rubber, 4) to
-  0.004 s (metal, 1500; twice the 2 ms step, MuJoCo's stable minimum);
+- stiffness  -> contact stiffness, log-linear from 2e3 (rubber, 4) to 1e5
+  (metal, 1500), realised through the solref time constant;
 - elasticity -> damping ratio 1 - 0.7 * elasticity (rubber bounces, glass not).
 """
 from __future__ import annotations
@@ -14,7 +14,8 @@ import math
 from typing import NamedTuple
 
 STIFF_LO, STIFF_HI = 4.0, 1500.0
-TC_SOFT, TC_HARD = 0.010, 0.004
+K_SOFT, K_HARD = 2.0e3, 1.0e5  # MuJoCo contact stiffness (per unit effective mass)
+TC_MIN = 0.004  # twice the 2 ms step: MuJoCo's stable minimum time constant
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
 NAMED_RGB = {"black": (25, 25, 28), "white": (235, 235, 232), "gray": (128, 128, 132),
              "metallic": (185, 188, 195), "transparent": (205, 225, 240)}
@@ -30,11 +31,18 @@ class Contact(NamedTuple):
 
 
 def contact(aff) -> Contact:
-    """MuJoCo contact parameters of an object from its Affordances."""
+    """MuJoCo contact parameters of an object from its Affordances.
+
+    Stiffness maps log-linearly to the contact stiffness k (2e3 for rubber to
+    1e5 for metal); elasticity to the damping ratio; the time constant is
+    chosen so that MuJoCo's k = 1 / (dmax^2 tc^2 dr^2) is that k whatever the
+    damping ratio (clamped at TC_MIN), so a softer material always yields more
+    under the same squeeze.
+    """
     s = math.log(max(aff.stiffness, STIFF_LO) / STIFF_LO) / math.log(STIFF_HI / STIFF_LO)
-    s = min(max(s, 0.0), 1.0)
-    tc = TC_SOFT - (TC_SOFT - TC_HARD) * s
+    k = K_SOFT * (K_HARD / K_SOFT) ** min(max(s, 0.0), 1.0)
     dr = 1.0 - 0.7 * min(max(aff.elasticity, 0.0), 1.0)
+    tc = max(1.0 / (SOLIMP[1] * dr * math.sqrt(k)), TC_MIN)
     return Contact((float(aff.roughness), 0.005, 0.0001), (round(tc, 6), round(dr, 6)), SOLIMP)
 
 
