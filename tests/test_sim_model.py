@@ -314,3 +314,30 @@ def test_generated_dataset_scenes_rest(tmp_path):
         lines = (tmp_path / split / "scenes.jsonl").read_text().splitlines()[:8]
         for line in lines:
             assert_at_rest(sc.build(json.loads(line)))
+
+
+def _press_and_push(material):
+    twin = sc.build(single("toaster1", material=material), "procedural")
+    m, body = twin.model, twin.model.body("obj0").id
+    mass = m.body_subtreemass[body]
+    d = sc.home_data(twin)
+    sc.step(m, d, 50)
+    d.xfrc_applied[body, 2] = -50.0
+    sc.step(m, d, 250)
+    sink = -min(float(c.dist) for c in d.contact[:d.ncon])
+    d = sc.home_data(twin)
+    sc.step(m, d, 50)
+    x0 = d.body("obj0").xpos[0]
+    d.xfrc_applied[body, 0] = 0.5 * mass * 9.81
+    sc.step(m, d, 250)
+    return sink, float(d.body("obj0").xpos[0] - x0)
+
+
+def test_materials_are_physical():
+    """Softer materials yield more under the same press; mu < 0.5 slides under 0.5 m g."""
+    got = {mat: _press_and_push(mat) for mat in ("rubber", "plastic", "wooden", "glass", "metal")}
+    sinks = [got[mat][0] for mat in ("rubber", "plastic", "wooden", "glass", "metal")]
+    assert sinks == sorted(sinks, reverse=True), got
+    for mat, (_, slid) in got.items():
+        slides = CAT.materials[mat]["roughness"] < 0.5
+        assert (slid > 0.05) if slides else (slid < 0.002), (mat, slid)
