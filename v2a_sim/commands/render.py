@@ -3,7 +3,8 @@
 ``v2a render --scene FILE --out DIR`` writes DIR/rgb.png, DIR/depth.npy and
 DIR/seg.png; ``v2a render --data DIR --split S [--limit N]`` writes
 DIR/S/images/<index>_rgb.png (and _depth.npy, _seg.png) for the scene records
-of DIR/S/scenes.jsonl, skipping scenes whose three files already exist.
+of DIR/S/scenes.jsonl, skipping scenes whose three files already exist
+(``--workers K`` renders in K spawned processes; same bytes).
 """
 from __future__ import annotations
 
