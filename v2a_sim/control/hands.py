@@ -255,8 +255,8 @@ def shake(rig, _=None) -> dict:
     qa, qb = rig.solve(p + [0, 0.03, 0], mat), rig.solve(p - [0, 0.03, 0], mat)
     q0 = rig.q.copy()
     fz = []
-    n = int(round(0.4 / ph.dt_tick))  # one cycle of 0.4 s
-    for cyc in range(3):
+    n = int(round(0.3 / ph.dt_tick))  # one cycle of 0.3 s
+    for cyc in range(2):
         for k in range(n):
             s = math.sin(2 * math.pi * k / n)
             ph.set_arm_ctrl(q0 + (qa - q0) * max(s, 0) + (qb - q0) * max(-s, 0))
@@ -299,7 +299,8 @@ def flip(rig, _=None) -> dict:
     least = 1.0
     for tilt in tilts:
         # about the hand's x axis: the pads' friction carries the turn (not their torsion)
-        rig.go(p, ik_mod.down_mat(rig.yaw, sign * tilt, "x"), speed=1.0, allowed=rig.allowed(), settle=1)
+        rig.go(p, ik_mod.down_mat(rig.yaw, sign * tilt, "x"), speed=1.0, allowed=rig.allowed(), settle=1,
+               tol=None if tilt else 0.005)
         least = min(least, ph.obj_up(i))
         if ph.obj_up(i) < 0.0:
             spill(rig, i)

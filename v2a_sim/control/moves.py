@@ -47,13 +47,13 @@ def rise(rig, allowed) -> None:
     p = rig.ph.tcp_pos()
     z = rig.travel_z()
     if p[2] < z - 0.005:
-        speed = 0.8 if rig.held < 0 else 0.3
+        speed = 0.8 if rig.held < 0 else 0.45 if rig.grip == "attach" else 0.6
         rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
 
 
 def travel(rig, xy, allowed) -> None:
     rise(rig, allowed)
-    rig.go([xy[0], xy[1], rig.travel_z()], allowed=allowed)
+    rig.go([xy[0], xy[1], rig.travel_z()], allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
 

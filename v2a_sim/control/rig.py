@@ -20,8 +20,10 @@ from .physics import Physics
 
 TIME_LIMIT_S = 6.0  # simulated seconds per primitive
 TRAVEL_Z = 0.30  # tcp height for travel (above every catalogue object)
-SPEED = 1.0  # m/s of the tcp on free travel
-SLOW = 0.4  # m/s near objects
+SPEED = 1.2  # m/s of the tcp on free travel
+SLOW = 0.5  # m/s near objects
+JOINT_SPEED = 6.0  # rad/s of the fastest joint in a move
+LEAD_CAP = 0.5  # at most this share of a move's own span as velocity feed-forward
 HOME, POINT = -1, -2
 
 
@@ -39,6 +41,8 @@ class Rig:
     def __init__(self, physics: Physics, recorder=None):
         self.ph = physics
         self.ik = ik_mod.IK(physics)
+        m = physics.model
+        self._lead = -m.actuator_biasprm[physics.arm_act, 2] / m.actuator_gainprm[physics.arm_act, 0]  # kv/kp
         self.recorder = recorder
         self.reset()
 
@@ -118,27 +122,40 @@ class Rig:
         return r.q
 
     def joint_move(self, q_goal, duration: float, allowed=frozenset(), watch=True) -> None:
+        """Joint targets along a smoothstep from the current target to ``q_goal``.
+
+        The position servos (kp, kv) lag a moving target by kv/kp seconds of
+        its velocity; the target is led by that much (velocity feed-forward).
+        """
         q0, ph = self.q.copy(), self.ph
         n = max(1, int(round(duration / ph.dt_tick)))
+        lead = np.minimum(self._lead / (n * ph.dt_tick), LEAD_CAP)  # short moves: partial lead, no overshoot
         for k in range(1, n + 1):
-            ph.set_arm_ctrl(q0 + (q_goal - q0) * smooth(k / n))
+            s = k / n
+            ph.set_arm_ctrl(q0 + (q_goal - q0) * (smooth(s) + lead * 6.0 * s * (1.0 - s)))
             self.tick(1, allowed, watch)
+        ph.set_arm_ctrl(q_goal)
         self.q = np.asarray(q_goal, float).copy()
 
-    def go(self, pos, mat=None, speed: float = SPEED, allowed=frozenset(), watch=True, settle=4) -> None:
+    def go(self, pos, mat=None, speed: float = SPEED, allowed=frozenset(), watch=True, settle=4,
+           tol: float | None = 0.003) -> None:
         """Move the tcp to ``pos`` (orientation ``mat``, default: down at the current yaw)."""
         mat = ik_mod.down_mat(self.yaw) if mat is None else mat
         q = self.solve(pos, mat)
         dist = float(np.linalg.norm(np.asarray(pos) - self.ph.tcp_pos()))
         dq = float(np.max(np.abs(q - self.q)))
-        self.joint_move(q, max(dist / speed, dq / 4.0, 0.03), allowed, watch)
+        self.joint_move(q, max(dist / speed, dq / JOINT_SPEED, 0.024), allowed, watch)
         self.tick(settle, allowed, watch)
-        if settle:
-            self.converge(pos, allowed, watch)
+        if settle and tol:
+            self.converge(pos, allowed, watch, tol)
 
     def converge(self, pos, allowed=frozenset(), watch=True, tol: float = 0.003, most: int = 40) -> float:
-        """Tick until the tcp is within ``tol`` of ``pos`` (or ``most`` ticks); returns the error."""
-        pos = np.asarray(pos, float)
+        """Tick until the tcp is within ``tol`` of the commanded pose (or ``most`` ticks); returns the error.
+
+        The commanded pose is the forward kinematics of the joint target (IK
+        leaves up to its tolerance between that and ``pos``).
+        """
+        pos = self.ik.fk(self.q)[0]
         err = float(np.linalg.norm(self.ph.tcp_pos() - pos))
         for _ in range(most):
             if err < tol:

@@ -20,7 +20,7 @@ from .physics import Physics, new
 from .registry import CONTROLLERS
 from .rig import PhysFail, Rig
 
-SETTLE_TICKS = 25
+SETTLE_TICKS = 10
 
 
 class PhysVerdict(NamedTuple):
