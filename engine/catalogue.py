@@ -44,7 +44,7 @@ class Affordances:
     elasticity: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # hashed by identity: one per process
 class Catalogue:
     constants: dict
     palette: dict

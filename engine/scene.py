@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from . import catalogue as cat_mod
@@ -74,6 +76,11 @@ def _category(catalogue, file: str, name: str) -> str:
     raise SceneError(f"object {file!r} ({name!r}) is of no known SHOP-VRB category")
 
 
+@lru_cache(maxsize=4096)
+def _stem(path: str) -> str:
+    return os.path.splitext(os.path.basename(path))[0]
+
+
 def _yaw(q) -> float:
     w, _, _, z = (float(v) for v in q)
     return 2.0 * math.atan2(z, w)
@@ -82,7 +89,7 @@ def _yaw(q) -> float:
 def _object(catalogue, i: int, d: dict) -> SceneObject:
     if not isinstance(d, dict):
         raise SceneError(f"object {i} is not a JSON object")
-    file = Path(str(d.get("file", d.get("shape_file", "")))).stem or str(d.get("name", "")).replace(" ", "_")
+    file = _stem(str(d.get("file", d.get("shape_file", "")))) or str(d.get("name", "")).replace(" ", "_")
     inst = catalogue.instances.get(file, {})
     name = str(d.get("name", inst.get("name", "")))
     category = _category(catalogue, file, name)
@@ -105,16 +112,23 @@ def _object(catalogue, i: int, d: dict) -> SceneObject:
     weight_gt = float(d.get("weight_gt", inst.get("weight_g", 100.0)))
     shape = str(d.get("shape", inst.get("shape", "")))
     try:
-        aff = cat_mod.derive(catalogue, category=category, shape=shape, material=material,
-                             colour=colour, extents=bbox, movability=movability,
-                             stackable=stackable, stack_base=stack_base,
-                             weight_g=weight_gt, scale=scale)
+        aff = _derive(catalogue, category, shape, material, colour, tuple(float(v) for v in bbox),
+                      movability, stackable, stack_base, weight_gt, scale)
     except CatalogueError as exc:
         raise SceneError(f"object {i} ({file}): {exc}") from None
     return SceneObject(i, file, category, name, shape, size, colour, material, movability,
                        str(d.get("weight", inst.get("weight_class", ""))), weight_gt, x, y, z,
                        _yaw(q), tuple(float(v) for v in bbox), scale, stackable, stack_base,
                        bool(d.get("pickupable", inst.get("pickupable", True))), aff)
+
+
+@lru_cache(maxsize=8192)
+def _derive(catalogue, category, shape, material, colour, bbox, movability, stackable, stack_base,
+            weight_gt, scale) -> Affordances:
+    """catalogue.derive, memoised: a dataset repeats the same object variants many times."""
+    return cat_mod.derive(catalogue, category=category, shape=shape, material=material,
+                          colour=colour, extents=bbox, movability=movability, stackable=stackable,
+                          stack_base=stack_base, weight_g=weight_gt, scale=scale)
 
 
 def from_record(record, catalogue=None) -> Scene:
