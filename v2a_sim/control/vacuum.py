@@ -14,6 +14,7 @@ import numpy as np
 from v2a_sim.sim import suction
 
 SEAL_TOL = 0.0015  # m beyond the cup's margin
+LIP_HZ = 0.0  # lip bending spring (Hz, critically damped); 0 = off: the tried 4 Hz diverged (see apply)
 
 
 def touching(model, data):
@@ -33,18 +34,46 @@ def touching(model, data):
     return body, c.pos[:n][mask][bodies == body].mean(axis=0)
 
 
+_SEAL: dict = {}  # id(data) -> (body, orientation of the part in the cup's frame at sealing)
+
+
 def apply(model, data, on: bool, force: float) -> int:
-    """Set this tick's suction wrenches; returns the body held (-1 for none)."""
+    """Set this tick's suction wrenches; returns the body held (-1 for none).
+
+    Optionally (``LIP_HZ`` > 0) the sealed lip resists bending: a torsional
+    spring-damper holds the part at the orientation it had in the cup's frame
+    when the seal formed, equal and opposite on the cup (a point pull alone
+    lets long light parts, forks and spoons, swing off the cup).  Off by
+    default: applied once per control tick it went unstable on light parts
+    (NaN on a spoon); doing it right needs it inside the step (a sim-side job).
+    """
     cup_body = suction._ids(model)[1]
     pulled = suction._release(data, cup_body)
     if not on:
+        _SEAL.pop(id(data), None)
         return -1
     body, point = touching(model, data)
     if body < 0 or model.body_rootid[body] == 0 or model.body_weldid[body] == 0:
+        _SEAL.pop(id(data), None)
         return -1
-    pull = -force * data.xmat[cup_body].reshape(3, 3)[:, 2]
+    rc, rb = data.xmat[cup_body].reshape(3, 3), data.xmat[body].reshape(3, 3)
+    seal = _SEAL.get(id(data))
+    if seal is None or seal[0] != body:
+        seal = _SEAL[id(data)] = (body, rc.T @ rb)
+    pull = -force * rc[:, 2]
     for b, f in ((body, pull), (cup_body, -pull)):
         data.xfrc_applied[b, :3] += f
         data.xfrc_applied[b, 3:] += np.cross(point - data.xipos[b], f)
+    pulled.add(body)
+    if LIP_HZ <= 0:
+        return body
+    err = rb @ (rc @ seal[1]).T  # the part's orientation error, world frame
+    e = 0.5 * np.array([err[2, 1] - err[1, 2], err[0, 2] - err[2, 0], err[1, 0] - err[0, 1]])
+    w = data.cvel[body, :3] - data.cvel[cup_body, :3]  # angular velocities (com-based, world axes)
+    inertia = float(np.max(model.body_inertia[body]))
+    wn = 2 * np.pi * LIP_HZ
+    tau = -inertia * wn * wn * e - 2.0 * inertia * wn * w
+    data.xfrc_applied[body, 3:] += tau
+    data.xfrc_applied[cup_body, 3:] -= tau
     pulled.add(body)
     return body
