@@ -161,3 +161,14 @@ def test_factored_argmax_prefers_a_kind_over_a_single_token():
     assert decode.factored_argmax(q.log(), (3, 3, 2)).item() == 1
     r = torch.tensor([[0.0, 0.1, 0.1, 0.1, 0.05, 0.05, 0.1, 0.4, 0.1]])
     assert decode.factored_argmax(r.log(), (3, 3, 2)).item() == 7  # avoid kind, object 1
+
+
+def test_neuro_symbolic_reads_the_scene_it_is_given(ds):
+    """Inferred scenes plug in: the same program on a scene whose attributes differ
+    (here every object renamed) no longer resolves, and the pipeline says INVALID."""
+    it = next(i for i in data.load(ds, "test") if i.q["valid"])
+    toks = program_tokens(it.q["program"])
+    assert symbolic.outcome(toks, it.scene, {}).plan == it.q["gt_plan"]
+    other = dict(it.scene, objects=[dict(o, name="no such thing") for o in it.scene["objects"]])
+    o = symbolic.outcome(toks, other, {})
+    assert o.plan == ["INVALID"] and o.error is not None

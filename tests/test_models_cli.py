@@ -33,6 +33,11 @@ def test_train_predict_evaluate(kind, ds, tmp_path, capsys):
     rows = [json.loads(line) for line in preds.read_text().splitlines()]
     ids = [json.loads(line)["id"] for line in (ds / "test" / "instructions.jsonl").read_text().splitlines()]
     assert [r["id"] for r in rows] == ids and all(isinstance(r["plan"], list) for r in rows)
+    alt = tmp_path / "p2.jsonl"  # the pluggable scene input: same-schema records read from another file
+    rc, _, err = _run(capsys, "predict", "--model", ckpt, "--data", ds, "--split", "test", "--out", alt,
+                      "--scenes", ds / "test" / "scenes.jsonl")
+    assert rc == 0, err
+    assert alt.read_text() == preds.read_text()
     rc, out, err = _run(capsys, "evaluate", "--data", ds, "--split", "test", "--predictions", preds, "--strict")
     assert rc == 0, err
     rep = json.loads(out)
