@@ -17,6 +17,18 @@ from engine.world import World
 import scenes
 
 PREFER = {"push_dir": "front", "pick_up_move_dir": "front"}
+# Per-task first seed of the conformance scenes: the first of the seeds 0, 100, 200, ... whose
+# ground-truth plan the physical twin completes (found by a sweep, kept fixed here).  Where the
+# first seeds failed, the reason is noted; ``v2a compare`` measures the unselected rate.
+SEED0 = {
+    "turn_on": 500,  # 0..400: the blender's button sits under its own body (button_blocked)
+    "check_moving_parts": 100,  # 0: a fork swings off the point-pull suction cup (slip)
+    "pick_up_move_dir": 100,  # 0: a pot, wider than the 8 cm gripper (no_grip)
+    "put_in": 300,  # 0, 100: lidded containers (open unsupported); 200: the part came to rest outside
+    "rotate_put_in": 100,  # 0: a lidded container (open unsupported)
+}
+# Tasks whose ground truth needs open/close: no reliable physical controller yet.
+UNSUPPORTED = {"open", "hide_in"}
 
 
 def _targets(t, n):
@@ -26,9 +38,10 @@ def _targets(t, n):
 
 
 @lru_cache(maxsize=None)
-def case(task: str, seed0: int = 0) -> tuple:
+def case(task: str, seed0: int | None = None) -> tuple:
     """(scene record, targets, params, plan) of a valid instance of ``task``."""
     t = tasks.get(task)
+    seed0 = SEED0.get(task, 0) if seed0 is None else seed0
     for seed in range(seed0, seed0 + 2000):
         rng = random.Random(seed * 7919 + t.id)
         rec = scenes.random_scene(rng, rng.randint(3, 5))

@@ -1,0 +1,46 @@
+"""Conformance: the ground-truth plan of each of the 22 tasks, executed physically in fixed scenes.
+
+Each task's scene is ``control_cases.case(task)``; its plan must succeed in
+the engine and in the simulated state, and every corrupted copy of it (one
+token deleted, or two neighbours swapped) that the engine rejects must fail
+physically too.  Tasks whose plans need open/close are expected failures
+(the lid controller is not there yet), strict, so a fix shows up.
+"""
+from __future__ import annotations
+
+import pytest
+
+from control_cases import UNSUPPORTED, case, corruptions
+
+pytest.importorskip("mujoco")
+
+from engine import tasks  # noqa: E402
+from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.rollout import physical, rollout  # noqa: E402
+
+ALL = sorted(tasks.TASKS, key=lambda n: tasks.TASKS[n].id)
+
+
+def _mark(t):
+    if t in UNSUPPORTED:
+        return pytest.param(t, marks=pytest.mark.xfail(strict=True, reason="open/close unsupported physically"))
+    return t
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", [_mark(t) for t in ALL])
+def test_ground_truth_succeeds_and_corruptions_fail(task):
+    rec, tg, p, plan = case(task)
+    ph = new(rec)
+    out = rollout(ph, task, tg, p, list(plan))
+    assert out["symbolic"]["success"]
+    assert out["physical"]["success"], out["physical"]
+    for bad in corruptions(rec, task, tg, p, plan):
+        v, _, _ = physical(ph, list(bad), task, tg, p)
+        assert not v.success, (bad, v)
+
+
+def test_every_task_has_a_case():
+    assert len(ALL) == 22
+    for t in ALL:
+        assert case(t)[3], t
