@@ -19,8 +19,8 @@ def test_attrnet_is_resnet34_and_shapes():
 
 
 def test_segnet_output_is_image_resolution():
-    out = nets.SegNet(8).eval()(torch.randn(2, 4, 80, 120))
-    assert out.shape == (2, 4, 80, 120)
+    out = nets.SegNet(8).eval()(torch.randn(2, 5, 80, 120))
+    assert out.shape == (2, 3, 80, 120)
 
 
 def _labels_image():
@@ -33,9 +33,9 @@ def _labels_image():
 
 
 def _ideal_output(seg):
-    fg, heat, off = segment.targets(seg)
-    logit = lambda p: torch.logit(torch.from_numpy(p).clamp(1e-4, 1 - 1e-4))  # noqa: E731
-    return torch.cat([logit(fg)[:, None], logit(heat)[:, None], torch.from_numpy(off)], 1)
+    fg, off = segment.targets(seg)
+    logit = torch.logit(torch.from_numpy(fg).clamp(1e-4, 1 - 1e-4))
+    return torch.cat([logit[:, None], torch.from_numpy(off)], 1)
 
 
 def test_decoding_the_targets_recovers_the_instances():
@@ -47,11 +47,20 @@ def test_decoding_the_targets_recovers_the_instances():
     assert sorted(m) == [0, 1, 2]
 
 
+def test_touching_objects_are_split_by_their_votes():
+    seg = np.full((1, 40, 60), 254, np.uint8)
+    seg[0, 10:30, 10:30] = 0
+    seg[0, 10:30, 30:50] = 1  # touches object 0: one foreground region
+    pred = segment.masks(segment.decode(_ideal_output(seg)[0], seg.shape[1:]))
+    assert len(pred) == 2
+    assert sorted(segment.match(pred, {0: seg[0] == 0, 1: seg[0] == 1}, thresh=0.9)) == [0, 1]
+
+
 def test_segment_loss_is_lower_for_the_ideal_output():
     seg = _labels_image()
     tgt = [torch.from_numpy(t) for t in segment.targets(seg)]
     good = segment.loss(_ideal_output(seg), *tgt)
-    bad = segment.loss(torch.zeros(1, 4, 40, 60), *tgt)
+    bad = segment.loss(torch.zeros(1, 3, 40, 60), *tgt)
     assert good < bad
 
 
@@ -76,7 +85,7 @@ def test_checkpoint_round_trip(tmp_path):
     x, f = torch.randn(2, 6, 32, 32), torch.randn(2, 8)
     attr.eval()
     torch.testing.assert_close(attr(x, f)["name"], attr2(x, f)["name"])
-    torch.testing.assert_close(seg.eval()(torch.randn(1, 4, 32, 48) * 0), seg2(torch.randn(1, 4, 32, 48) * 0))
+    torch.testing.assert_close(seg.eval()(torch.zeros(1, 5, 32, 48)), seg2(torch.zeros(1, 5, 32, 48)))
     assert not list(tmp_path.glob(".tmp_*"))
 
 

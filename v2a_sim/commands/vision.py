@@ -109,7 +109,7 @@ def _infer_split(args, cfg, seg_net, attr_net) -> dict:
     if not args.split:
         raise V2AError("--data needs --split S")
     split = data.load(args.data, args.split, args.limit, cfg.crop)
-    frames = pipeline.detect(seg_net, split.rgb, split.depth)
+    frames = pipeline.detect(seg_net, split.rgb, split.depth, cam=split.cam)
     recs = []
     for row, masks in enumerate(tqdm(frames, desc=f"infer {args.split}", unit="scene", file=sys.stderr)):
         dets = pipeline.describe(attr_net, split.rgb[row], split.depth[row], masks, cfg.crop, split.cam)
@@ -131,8 +131,8 @@ def _infer_frames(args, cfg, seg_net, attr_net) -> dict:
     if not paths["seg"].is_file():
         paths["seg"] = paths["rgb"]  # the label image is not used without ground truth
     rgb, depth, _ = data.read_images(paths)
-    masks = pipeline.detect(seg_net, rgb[None], depth[None])[0]
     cam = camera.scene_camera(str(d / "camera.json"))
+    masks = pipeline.detect(seg_net, rgb[None], depth[None], cam=cam)[0]
     rec = infer.scene_record(pipeline.describe(attr_net, rgb, depth, masks, cfg.crop, cam))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -71,6 +71,17 @@ def project(cam: Camera, points, width: int, height: int) -> np.ndarray:
     return np.stack([pc[:, 0] / d * f + width / 2.0 - 0.5, -pc[:, 1] / d * f + height / 2.0 - 0.5], 1)
 
 
+def height_map(cam: Camera, depth: np.ndarray) -> np.ndarray:
+    """World z (metres above the table top) of every pixel of one or more depth images."""
+    h, w = depth.shape[-2:]
+    f = focal(cam, h)
+    u = (np.arange(w) + 0.5 - w / 2.0) / f
+    v = -(np.arange(h) + 0.5 - h / 2.0) / f
+    r = np.asarray(cam.rot)[2]  # world z row of world-from-camera
+    ray_z = r[0] * u[None, :] + r[1] * v[:, None] - r[2]
+    return (cam.pos[2] + depth * ray_z).astype(np.float32)
+
+
 def mask_points(cam: Camera, mask: np.ndarray, depth: np.ndarray) -> np.ndarray:
     vs, us = np.nonzero(mask)
     h, w = mask.shape

@@ -30,7 +30,7 @@ def end_to_end(seg_net, attr_net, split: data.Split, crop: int) -> dict:
     gt_pos = {(int(r), int(i)): p for (r, i), p in zip(split.obj, split.pos)}
     correct = {a: [] for a in labels.ATTRS}
     errs, n_pred, n_matched = [], 0, 0
-    frames = pipeline.detect(seg_net, split.rgb, split.depth)
+    frames = pipeline.detect(seg_net, split.rgb, split.depth, cam=split.cam)
     for row, masks in enumerate(frames):
         n_pred += len(masks)
         gts = {i: split.seg[row] == i for (r, i) in gt_y if r == row}

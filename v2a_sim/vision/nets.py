@@ -1,10 +1,10 @@
 """The two networks, in plain torch (no torchvision).
 
-``SegNet``: a compact U-Net on RGB-D (stride-2 stem, three more levels, and
+``SegNet``: a compact U-Net on RGB, depth and height above the table (stride-2 stem, three more levels, and
 a thin full-resolution branch so knives and forks a few pixels wide keep
-their own masks).  Four output maps per image pixel (Panoptic-DeepLab style instance coding):
-foreground logit, instance-centre heatmap logit, and the (dy, dx) offset in
-pixels from the pixel to its instance's centre.
+their own masks).  Three output maps per image pixel (bottom-up instance coding in the spirit
+of Panoptic-DeepLab, without its centre heatmap): the foreground logit and the
+(dy, dx) offset in pixels from the pixel to its instance's centre.
 
 ``AttrNet``: a ResNet-34 (BasicBlocks 3-4-6-3, the torchvision layout) on a
 6-channel input (the masked object crop stacked with the whole image), with
@@ -28,7 +28,7 @@ def _cbr(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
 
 
 class SegNet(nn.Module):
-    def __init__(self, width: int = 16, in_ch: int = 4):
+    def __init__(self, width: int = 16, in_ch: int = 5):
         super().__init__()
         w = (width, width * 2, width * 4, width * 6)
         self.stem = nn.Sequential(_cbr(in_ch, w[0], 2), _cbr(w[0], w[0]))
@@ -39,7 +39,7 @@ class SegNet(nn.Module):
         half = max(w[0] // 2, 4)
         self.full = _cbr(in_ch, half)
         self.last = _cbr(w[0] + half, half)
-        self.head = nn.Conv2d(half, 4, 1)
+        self.head = nn.Conv2d(half, 3, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         skips = [self.stem(x)]

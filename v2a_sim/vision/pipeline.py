@@ -24,12 +24,12 @@ class Detection(NamedTuple):
 
 
 @torch.no_grad()
-def detect(seg_net, rgb: np.ndarray, depth: np.ndarray, bs: int = 8) -> list:
+def detect(seg_net, rgb: np.ndarray, depth: np.ndarray, bs: int = 8, cam=None) -> list:
     """Per frame, the list of predicted instance masks."""
     seg_net.eval()
     out = []
     for i in range(0, len(rgb), bs):
-        y = seg_net(segment.net_input(rgb[i:i + bs], depth[i:i + bs]))
+        y = seg_net(segment.net_input(rgb[i:i + bs], depth[i:i + bs], cam))
         out += [segment.masks(segment.decode(o, rgb.shape[1:3])) for o in y]
     return out
 
@@ -62,4 +62,5 @@ def describe(attr_net, rgb, depth, masks: list, crop: int, cam=None) -> list:
 
 def run(seg_net, attr_net, rgb: np.ndarray, depth: np.ndarray, crop: int, cam=None) -> list:
     """Per frame, its detections."""
-    return [describe(attr_net, rgb[i], depth[i], ms, crop, cam) for i, ms in enumerate(detect(seg_net, rgb, depth))]
+    return [describe(attr_net, rgb[i], depth[i], ms, crop, cam)
+            for i, ms in enumerate(detect(seg_net, rgb, depth, cam=cam))]

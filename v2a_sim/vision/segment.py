@@ -1,13 +1,14 @@
 """Instance coding for SegNet: targets, loss and decoding into instance masks.
 
-Targets at image resolution: foreground
-(any object pixel), a Gaussian heatmap around each instance's centre of mass
-(sigma ``SIGMA`` pixels) and, on foreground pixels, the (dy, dx) offset to
-that centre.  Decoding: foreground where p > 0.5; centres are heatmap peaks
-(5x5 local maxima above ``PEAK``); each connected foreground region is one
-instance unless two or more centres each win enough of its pixels (pixel +
-predicted offset nearest the centre), then it is split between them; instances under ``MIN_PIXELS``
-image pixels are dropped.
+Targets at image resolution: foreground (any object pixel; arm, table and
+background are not) and, on foreground pixels, the (dy, dx) offset from the
+pixel to its instance's centre of mass.  Decoding: foreground where p > 0.5;
+each 8-connected foreground region is one instance, unless its pixels' votes
+(pixel + predicted offset) form two or more separate clusters (votes drawn
+into an image, dilated by ``VOTE_RADIUS``, connected) that each hold at least
+``MIN_VOTES`` pixels and ``MIN_SHARE`` of the region: then the region is split
+between the cluster centres (touching objects of close scenes).  Instances
+under ``MIN_PIXELS`` pixels are dropped.
 """
 from __future__ import annotations
 
@@ -15,81 +16,84 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-SIGMA = 4.0
-PEAK = 0.3
-MIN_PIXELS = 6
-MIN_VOTES = 12  # pixels a centre must win to split a region
+VOTE_RADIUS = 3
+MIN_SHARE = 0.15
+MIN_PIXELS = 8
+MIN_VOTES = 12  # pixels a vote cluster must hold to split a region
 MAX_OBJECTS = 250  # labels >= this are background / table / arm
 
 
-def net_input(rgb: np.ndarray, depth: np.ndarray) -> torch.Tensor:
-    """(N, 4, H, W) float: RGB in [0, 1] and depth in metres minus 1."""
+def net_input(rgb: np.ndarray, depth: np.ndarray, cam=None) -> torch.Tensor:
+    """(N, 5, H, W) float: RGB in [0, 1], depth in metres minus 1, and the height above
+    the table top (decimetres, clipped to -0.5..3) from depth and the known camera."""
+    from . import camera
+    cam = cam or camera.scene_camera()
     x = torch.from_numpy(rgb).float().div_(255.0).permute(0, 3, 1, 2)
     d = torch.from_numpy(np.minimum(depth, 3.0)).float().sub_(1.0).unsqueeze(1)
-    return torch.cat([x, d], 1)
+    z = torch.from_numpy(np.clip(camera.height_map(cam, depth) * 10.0, -0.5, 3.0)).unsqueeze(1)
+    return torch.cat([x, d, z], 1)
 
 
 def targets(seg: np.ndarray) -> tuple:
-    """(fg (N,H,W), heat (N,H,W), offset (N,2,H,W)) float32 at image resolution."""
-    lab = seg
-    n, h, w = lab.shape
-    fg = (lab < MAX_OBJECTS).astype(np.float32)
-    heat = np.zeros((n, h, w), np.float32)
+    """(fg (N,H,W), offset (N,2,H,W)) float32 at image resolution."""
+    n, h, w = seg.shape
+    fg = (seg < MAX_OBJECTS).astype(np.float32)
     off = np.zeros((n, 2, h, w), np.float32)
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
     for k in range(n):
-        for i in np.unique(lab[k]):
+        for i in np.unique(seg[k]):
             if i >= MAX_OBJECTS:
                 continue
-            m = lab[k] == i
-            cy, cx = yy[m].mean(), xx[m].mean()
-            heat[k] = np.maximum(heat[k], np.exp(-((yy - cy) ** 2 + (xx - cx) ** 2) / (2 * SIGMA ** 2)))
-            off[k, 0][m], off[k, 1][m] = cy - yy[m], cx - xx[m]
-    return fg, heat, off
+            m = seg[k] == i
+            off[k, 0][m], off[k, 1][m] = yy[m].mean() - yy[m], xx[m].mean() - xx[m]
+    return fg, off
 
 
-def loss(out: torch.Tensor, fg, heat, off) -> torch.Tensor:
+def loss(out: torch.Tensor, fg, off) -> torch.Tensor:
     l_fg = F.binary_cross_entropy_with_logits(out[:, 0], fg, pos_weight=torch.tensor(3.0))
-    p = torch.sigmoid(out[:, 1])
-    l_heat = ((p - heat) ** 2 * (1.0 + 9.0 * heat)).mean() * 10.0
     m = fg.unsqueeze(1)
-    l_off = (F.smooth_l1_loss(out[:, 2:], off, reduction="none") * m).sum() / (m.sum() * 2 + 1.0)
-    return l_fg + l_heat + 0.1 * l_off
+    l_off = (F.smooth_l1_loss(out[:, 1:], off, reduction="none") * m).sum() / (m.sum() * 2 + 1.0)
+    return l_fg + 0.1 * l_off
+
+
+def _clusters(ty, tx, shape) -> tuple:
+    """(cluster id per vote, ids) of integer vote positions."""
+    import cv2
+    img = np.zeros(shape, np.uint8)
+    img[ty, tx] = 1
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * VOTE_RADIUS + 1, 2 * VOTE_RADIUS + 1))
+    _, cc = cv2.connectedComponents(cv2.dilate(img, k), connectivity=8)
+    cl = cc[ty, tx]
+    return cl, np.unique(cl, return_counts=True)
+
+
+def _split(ys, xs, off, shape) -> np.ndarray | None:
+    """Cluster index per pixel of one region, or None when it is one instance."""
+    fy, fx = ys + off[0, ys, xs], xs + off[1, ys, xs]
+    ty = np.clip(np.round(fy), 0, shape[0] - 1).astype(np.int64)
+    tx = np.clip(np.round(fx), 0, shape[1] - 1).astype(np.int64)
+    cl, (ids, counts) = _clusters(ty, tx, shape)
+    keep = ids[(counts >= MIN_VOTES) & (counts >= MIN_SHARE * len(ys))]
+    if len(keep) < 2:
+        return None
+    cy = np.array([fy[cl == k].mean() for k in keep])
+    cx = np.array([fx[cl == k].mean() for k in keep])
+    return ((fy[:, None] - cy[None]) ** 2 + (fx[:, None] - cx[None]) ** 2).argmin(1)
 
 
 def decode(out: torch.Tensor, shape: tuple) -> np.ndarray:
-    """Instance labels (H, W) int16 (-1 background, 0..K-1 instances) of one output (4, h, w).
-
-    Connected foreground regions are the first cut; a region is split between
-    centres only where at least two heatmap peaks each win ``MIN_VOTES`` of its
-    pixels (pixel + offset nearest the peak), so thin objects with a weak peak
-    keep their own region.
-    """
+    """Instance labels (H, W) int16 (-1 background, 0..K-1 instances) of one output (3, H, W)."""
     import cv2
     fg = (torch.sigmoid(out[0]) > 0.5).numpy()
-    heat = torch.sigmoid(out[1])
-    peaks = (heat == F.max_pool2d(heat[None, None], 5, 1, 2)[0, 0]) & (heat > PEAK)
-    centres = torch.nonzero(peaks).float().numpy()
+    off = out[1:].numpy()
     n_comp, comp = cv2.connectedComponents(fg.astype(np.uint8), connectivity=8)
     lab = np.full(fg.shape, -1, np.int64)
-    off = out[2:].numpy()
     nxt = 0
     for c in range(1, n_comp):
         ys, xs = np.nonzero(comp == c)
-        if len(centres):
-            ty, tx = ys + off[0, ys, xs], xs + off[1, ys, xs]
-            win = ((ty[:, None] - centres[None, :, 0]) ** 2 + (tx[:, None] - centres[None, :, 1]) ** 2).argmin(1)
-            ids, counts = np.unique(win, return_counts=True)
-            keep = ids[counts >= MIN_VOTES]
-        else:
-            keep = ()
-        if len(keep) < 2:
-            lab[ys, xs] = nxt
-            nxt += 1
-            continue
-        d = ((ty[:, None] - centres[None, keep, 0]) ** 2 + (tx[:, None] - centres[None, keep, 1]) ** 2)
-        lab[ys, xs] = nxt + d.argmin(1)
-        nxt += len(keep)
+        part = _split(ys, xs, off, fg.shape)
+        lab[ys, xs] = nxt + (0 if part is None else part)
+        nxt += 1 if part is None else int(part.max()) + 1
     H, W = shape
     h, w = fg.shape
     if (h, w) != (H, W):  # nearest-neighbour to the image size

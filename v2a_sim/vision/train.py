@@ -38,22 +38,21 @@ def _batches(n: int, bs: int, gen: torch.Generator):
 
 
 def seg_tensors(split: data.Split) -> tuple:
-    fg, heat, off = segment.targets(split.seg)
-    return (segment.net_input(split.rgb, split.depth), torch.from_numpy(fg), torch.from_numpy(heat),
-            torch.from_numpy(off))
+    fg, off = segment.targets(split.seg)
+    return segment.net_input(split.rgb, split.depth, split.cam), torch.from_numpy(fg), torch.from_numpy(off)
 
 
-def _flip_seg(x, fg, heat, off):
+def _flip_seg(x, fg, off):
     off = off.flip(-1).clone()
     off[:, 1] = -off[:, 1]
-    return x.flip(-1), fg.flip(-1), heat.flip(-1), off
+    return x.flip(-1), fg.flip(-1), off
 
 
 def train_seg(cfg: C.Config, train: data.Split, progress=True) -> tuple:
     gen = seed_all(cfg.seed)
     net = nets.SegNet(cfg.seg_width)
     opt = torch.optim.Adam(net.parameters(), cfg.seg_lr)
-    x, fg, heat, off = seg_tensors(train)
+    x, fg, off = seg_tensors(train)
     steps = cfg.seg_epochs * -(-len(x) // cfg.seg_batch)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, cfg.seg_lr, total_steps=max(steps, 1))
     log = []
@@ -61,7 +60,7 @@ def train_seg(cfg: C.Config, train: data.Split, progress=True) -> tuple:
         net.train()
         tot, t0 = 0.0, time.time()
         for idx in _batches(len(x), cfg.seg_batch, gen):
-            b = (x[idx], fg[idx], heat[idx], off[idx])
+            b = (x[idx], fg[idx], off[idx])
             if torch.rand(1, generator=gen).item() < 0.5:
                 b = _flip_seg(*b)
             loss = segment.loss(net(b[0]), *b[1:])
