@@ -110,7 +110,9 @@ def _one_hop(scene, b: int, avoid: int, rng: random.Random) -> Ref | None:
 
 # ---------------------------------------------------------------- text
 def _word(rng, options, taken=()) -> str:
-    free = [w for w in options if w not in taken] or list(options)
+    """A random synonym, avoiding one that repeats an adjective ("the glass glass")."""
+    used = {part for t in taken for part in t.split()}
+    free = [w for w in options if not used & set(w.split())] or list(options)
     return rng.choice(free)
 
 
