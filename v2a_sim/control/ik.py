@@ -67,7 +67,10 @@ class IK:
         mujoco.mj_kinematics(self.m, self.d)
         return self.d.site_xpos[self.site].copy(), self.d.site_xmat[self.site].reshape(3, 3).copy()
 
-    def solve(self, pos, mat, q0, iters: int = 60, damping: float = 0.03) -> IKResult:
+    def solve(self, pos, mat, q0, iters: int = 60, damping: float = 0.03, rest=None) -> IKResult:
+        """Joints putting the tcp at ``pos``/``mat`` from ``q0``; the null space pulls towards ``rest``
+        (default the home posture; pass ``q0`` to stay on the current branch)."""
+        rest = REST if rest is None else np.asarray(rest, float)
         q = np.clip(np.asarray(q0, float).copy(), LIMITS[:, 0], LIMITS[:, 1])
         mat = np.asarray(mat, float)
         lam2 = damping * damping
@@ -82,7 +85,7 @@ class IK:
             jac = np.vstack([self._jp[:, self.dadr], self._jr[:, self.dadr]])
             err = np.concatenate([e_pos, dq_rot])
             jinv = jac.T @ np.linalg.inv(jac @ jac.T + lam2 * np.eye(6))
-            bias = 0.05 * (REST - q)
+            bias = 0.05 * (rest - q)
             dq = jinv @ err + bias - jinv @ (jac @ bias)
             n = np.linalg.norm(dq)
             if n > 0.4:

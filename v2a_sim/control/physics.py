@@ -61,6 +61,8 @@ class Physics:
         self.tcp = m.site("tcp").id
         self.suction_site = m.site("suction_site").id
         self.finger_force0 = m.actuator_forcerange[self.finger_act].copy()
+        self.arm_gain0 = m.actuator_gainprm[self.arm_act, 0].copy()
+        self.arm_bias0 = m.actuator_biasprm[self.arm_act, :3].copy()
         sid = m.sensor("wrist_force").id
         self.force_adr = m.sensor_adr[sid]
         arm_bodies = {m.body(n).id for n in arm_mod.ARM_BODIES}
@@ -89,6 +91,7 @@ class Physics:
         from v2a_sim.sim import objects as objects_mod
         m, d = self.model, self.data
         m.actuator_forcerange[self.finger_act] = self.finger_force0
+        self.set_arm_stiffness(1.0)
         for info in self.twin.objects:
             if info.liquid:
                 objects_mod.set_fill(m, info, 0.0)
@@ -130,6 +133,13 @@ class Physics:
 
     def set_arm_ctrl(self, q) -> None:
         self.data.ctrl[self.arm_act] = q
+
+    def set_arm_stiffness(self, scale: float) -> None:
+        """Scale the arm servos' kp (and kv by its square root): < 1 for compliant, guided motion."""
+        m = self.model
+        m.actuator_gainprm[self.arm_act, 0] = self.arm_gain0 * scale
+        m.actuator_biasprm[self.arm_act, 1] = self.arm_bias0[:, 1] * scale
+        m.actuator_biasprm[self.arm_act, 2] = self.arm_bias0[:, 2] * np.sqrt(scale)
 
     def set_fingers(self, half_opening: float, force: float | None = None) -> None:
         """Finger position target (m per finger, 0..0.04) with an optional force limit (N)."""

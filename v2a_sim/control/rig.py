@@ -65,6 +65,7 @@ class Rig:
         self._vel = {i: np.zeros(3) for i in self.fragile}
         self.tare = self._settle_force()
         self.budget_end = None
+        self.continuous = False
 
     # ------------------------------------------------------------ budget / watch
     def begin(self) -> None:
@@ -112,6 +113,13 @@ class Rig:
 
     # ------------------------------------------------------------ motion
     def solve(self, pos, mat) -> np.ndarray:
+        if self.continuous:  # stay on the current branch: no jump through another arm posture
+            r = self.ik.solve(pos, mat, self.q, iters=120, rest=self.q)
+            jump = float(np.max(np.abs(r.q - self.q)))
+            if r.pos_err > 0.012 or r.rot_err > 0.1 or jump > 1.0:  # a compliant arm: near is enough
+                raise PhysFail("unreachable", f"the next pose {np.round(pos, 3).tolist()} needs another arm "
+                               f"posture (residual {r.pos_err * 1000:.0f} mm, {r.rot_err:.2f} rad, jump {jump:.2f} rad)")
+            return r.q
         r = self.ik.solve(pos, mat, self.q)
         if not r.ok:
             r2 = self.ik.solve(pos, mat, ik_mod.REST)
