@@ -10,7 +10,8 @@ Prints one JSON line: ``seconds`` (load the split and the predictions file,
 judge every prediction, aggregate: what ``v2a evaluate`` does in-process),
 ``predictions_per_s``, ``cli_seconds`` (the command end to end, interpreter
 start included), and as the baseline measured in the same run
-``naive_seconds``: the same with the World rebuilt per instruction. Each is
+``naive_seconds``: the same with the World rebuilt per instruction; ``cpu_seconds``
+(process CPU time) and ``load_average_1min`` tell a busy machine from a slow run. Each is
 the best of two runs, alternating, so warm module caches favour neither.
 """
 from __future__ import annotations
@@ -44,13 +45,14 @@ def tiled(src: Path, split: str, n: int, out: Path) -> Path:
                 insts.append(dict(q, id=f"{q['id']}-c{copy}", scene_index=copy * len(sp.scenes) + q["scene_index"]))
         copy += 1
     synthetic.write_split(out, split, scenes, insts)
-    return out
+    return out, copy
 
 
 def dataset(args) -> tuple:
     if args.data:
         out = Path(tempfile.mkdtemp(prefix="v2a_bench_eval_"))
-        return tiled(Path(args.data), args.split, args.n, out), f"tiled {args.data}/{args.split}"
+        out, copies = tiled(Path(args.data), args.split, args.n, out)
+        return out, f"{args.data}/{args.split}" + (f" tiled x{copies}" if copies > 1 else "")
     out = Path(tempfile.gettempdir()) / f"v2a_bench_eval_synthetic_{args.n}"
     if not (out / args.split / "instructions.jsonl").is_file():
         synthetic.write(out, args.split, n_scenes=args.n // 10, per_scene=10, seed=0)
@@ -59,11 +61,11 @@ def dataset(args) -> tuple:
 
 def timed(root: Path, split: str, pred: Path, reuse: bool) -> tuple:
     """(seconds, report) of load + judge + aggregate, as ``v2a evaluate`` does it in-process."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = metrics.evaluate_files(root, split, pred, reuse_worlds=reuse)
-    secs = time.perf_counter() - t0
+    secs, cpu = time.perf_counter() - t0, time.process_time() - c0
     gc.collect()  # the garbage of this run is not the next run's to pay for
-    return secs, r
+    return secs, cpu, r
 
 
 def main() -> None:
@@ -86,10 +88,10 @@ def run(args, root: Path, source: str) -> None:
 
     runs = {True: [], False: []}
     for reuse in (True, False, True, False):  # best of two each, alternating, so warm caches favour neither
-        secs, r = timed(root, args.split, pred, reuse)
+        secs, cpu, r = timed(root, args.split, pred, reuse)
         assert r["SR"] == 1.0 and r["A_acc"] == 1.0, "the oracle must score 1.0"
-        runs[reuse].append(secs)
-    secs, t_naive = min(runs[True]), min(runs[False])
+        runs[reuse].append((secs, cpu))
+    (secs, cpu), (t_naive, cpu_naive) = min(runs[True]), min(runs[False])
 
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "v2a_sim", "evaluate", "--data", str(root), "--split", args.split,
@@ -98,8 +100,10 @@ def run(args, root: Path, source: str) -> None:
     cli = time.perf_counter() - t0
     print(json.dumps({"benchmark": "evaluate", "source": source, "split": args.split, "predictions": r["n"],
                       "valid": r["n_valid"], "seconds": round(secs, 3),
-                      "predictions_per_s": round(r["n"] / secs), "cli_seconds": round(cli, 3),
-                      "naive_seconds": round(t_naive, 3), "speedup_vs_naive": round(t_naive / secs, 2),
+                      "predictions_per_s": round(r["n"] / secs), "cpu_seconds": round(cpu, 3),
+                      "cli_seconds": round(cli, 3), "naive_seconds": round(t_naive, 3),
+                      "naive_cpu_seconds": round(cpu_naive, 3), "speedup_vs_naive": round(t_naive / secs, 2),
+                      "load_average_1min": round(os.getloadavg()[0], 2), "cores": os.cpu_count(),
                       "target_seconds": 2.0, "within_target": secs <= 2.0}))
 
 
