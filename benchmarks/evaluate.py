@@ -33,8 +33,8 @@ sys.path.insert(0, str(ROOT))
 from v2a_sim.evaluation import baselines, data, metrics, synthetic  # noqa: E402
 
 
-def tiled(src: Path, split: str, n: int, out: Path) -> Path:
-    """Copies of src's split until n instructions, written under out."""
+def tiled(src: Path, split: str, n: int, out: Path) -> tuple:
+    """Copies of src's split until n instructions, written under out; returns (out, number of copies)."""
     sp = data.load_split(src, split)
     scenes, insts, copy = [], [], 0
     while len(insts) < n:
