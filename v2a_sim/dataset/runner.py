@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import multiprocessing as mp
+import signal
 import sys
 from pathlib import Path
 
@@ -37,6 +38,11 @@ def generate(out, preset: str = "small", seed: int = 0, workers: int = 1, progre
     return pl.assemble(out, partial, seed, preset)
 
 
+def _worker_init() -> None:
+    """Ctrl-C goes to the parent only; it ends the pool (finished chunks stay on disk)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _run(todo, seed, preset, partial, workers, progress) -> None:
     from tqdm import tqdm
     total = sum(j.stop - j.first for j in todo)
@@ -49,7 +55,7 @@ def _run(todo, seed, preset, partial, workers, progress) -> None:
                 bar.update(job.stop - job.first)
         else:
             ctx = mp.get_context("fork")
-            with ctx.Pool(workers) as pool:
+            with ctx.Pool(workers, initializer=_worker_init) as pool:
                 for job, _ in pool.imap_unordered(pl.run_job, args):
                     bar.update(job.stop - job.first)
     finally:
