@@ -66,8 +66,8 @@ def grasp(rig, grip: str) -> dict:
             if ph.cup_touches(i):
                 break
             rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2)
-        # vacuum regulated to 4x the object's catalogue weight (a full 36 N pull flings light parts)
-        ph.set_suction(0.06, on=True, force=max(4.0, 4.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0))
+        # vacuum regulated to 8x the object's catalogue weight (a full 36 N pull flings light parts)
+        ph.set_suction(0.06, on=True, force=max(4.0, 8.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0))
         rig.tick(15, rig.allowed(i))
         if not ph.cup_touches(i):
             ph.set_suction(0.0, on=False)
@@ -294,8 +294,11 @@ def flip(rig, _=None) -> dict:
     ph = rig.ph
     over = rig.over()
     tilts = list(np.linspace(0.52, math.pi, 6)) + list(np.linspace(math.pi - 0.52, 0.0, 6))
-    p, sign = _flip_plan(rig, tilts)
+    p, sign, yaw = _flip_plan(rig, tilts, over)
     rig.line(p, allowed=rig.allowed(), step=0.06)
+    if yaw != rig.yaw:  # the wrist half turn is reachable only with the hand turned about the vertical
+        rig.yaw = yaw
+        rig.go(p, ik_mod.down_mat(yaw), allowed=rig.allowed())
     least = 1.0
     for tilt in tilts:
         # about the hand's x axis: the pads' friction carries the turn (not their torsion)
@@ -312,27 +315,51 @@ def flip(rig, _=None) -> dict:
     return {"over": over, "least_up": round(least, 3)}
 
 
-def _flip_plan(rig, tilts) -> tuple:
-    """(tcp point, tilt sign) where the whole half turn is reachable: IK checked before moving."""
+def _flip_plan(rig, tilts, over: int) -> tuple:
+    """(tcp point, tilt sign) where the whole half turn is reachable: IK checked before moving.
+
+    Heights first; when the hand is over nothing it may also shift up to 10 cm
+    towards the table centre (the arm reaches an inverted hand better there).
+    """
     ph = rig.ph
     p0 = ph.tcp_pos()
-    # turned over, hand and wrist reach 24 cm below the tcp: keep them 2 cm above what stands near
-    near = [ph.obj_pos(j)[2] + ph.height[j] for j in range(ph.n) if j != rig.held
-            and np.linalg.norm(ph.obj_pos(j)[:2] - p0[:2]) < 0.2]
-    zmin = max(near, default=0.0) + 0.26
-    for dz in sorted((0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.2), key=lambda v: (p0[2] + v < zmin, v)):
-        for sign in (1.0, -1.0):
-            q = rig.q
-            ok = True
-            for tilt in tilts:
-                r = rig.ik.solve(p0 + [0, 0, dz], ik_mod.down_mat(rig.yaw, sign * tilt, "x"), q)
-                if not r.ok:
-                    ok = False
-                    break
-                q = r.q
-            if ok:
-                return p0 + [0, 0, dz], sign
-    raise PhysFail("unreachable", f"no height above {np.round(p0, 2).tolist()} allows a wrist half turn")
+    shifts = [np.zeros(3)]
+    if over < 0:
+        toward = np.array([0.45, 0.0]) - p0[:2]
+        n = float(np.linalg.norm(toward))
+        if n > 1e-6:
+            shifts += [np.array([*(toward / n * min(d, n)), 0.0]) for d in (0.05, 0.1)]
+    for shift in shifts:
+        p1 = p0 + shift
+        if over < 0 and shift.any() and _over_xy(ph, p1[:2], rig.held) >= 0:
+            continue
+        # turned over, hand and wrist reach 24 cm below the tcp: keep them 2 cm above what stands near
+        near = [ph.obj_pos(j)[2] + ph.height[j] for j in range(ph.n) if j != rig.held
+                and np.linalg.norm(ph.obj_pos(j)[:2] - p1[:2]) < 0.2]
+        zmin = max(near, default=0.0) + 0.26
+        for dz in sorted((0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.2), key=lambda v: (p1[2] + v < zmin, v)):
+            for dyaw in (0.0, math.pi / 2, -math.pi / 2):
+                for sign in (1.0, -1.0):
+                    if _reachable(rig, p1 + [0, 0, dz], tilts, sign, rig.yaw + dyaw):
+                        return p1 + [0, 0, dz], sign, rig.yaw + dyaw
+    raise PhysFail("unreachable", f"no pose near {np.round(p0, 2).tolist()} allows a wrist half turn")
+
+
+def _reachable(rig, p, tilts, sign, yaw) -> bool:
+    q = rig.q
+    for tilt in tilts:
+        r = rig.ik.solve(p, ik_mod.down_mat(yaw, sign * tilt, "x"), q)
+        if not r.ok:
+            return False
+        q = r.q
+    return True
+
+
+def _over_xy(ph, xy, held: int) -> int:
+    for j in range(ph.n):
+        if j != held and geo.inside_footprint(ph, j, xy):
+            return j
+    return -1
 
 
 def spill(rig, i: int) -> None:

@@ -14,7 +14,7 @@ import numpy as np
 from v2a_sim.sim import suction
 
 SEAL_TOL = 0.0015  # m beyond the cup's margin
-LIP_HZ = 0.0  # lip bending spring (Hz, critically damped); 0 = off: the tried 4 Hz diverged (see apply)
+LIP_HZ = 4.0  # lip bending spring (Hz, critically damped); 0 = off
 
 
 def touching(model, data):
@@ -40,12 +40,11 @@ _SEAL: dict = {}  # id(data) -> (body, orientation of the part in the cup's fram
 def apply(model, data, on: bool, force: float) -> int:
     """Set this tick's suction wrenches; returns the body held (-1 for none).
 
-    Optionally (``LIP_HZ`` > 0) the sealed lip resists bending: a torsional
-    spring-damper holds the part at the orientation it had in the cup's frame
-    when the seal formed, equal and opposite on the cup (a point pull alone
-    lets long light parts, forks and spoons, swing off the cup).  Off by
-    default: applied once per control tick it went unstable on light parts
-    (NaN on a spoon); doing it right needs it inside the step (a sim-side job).
+    The sealed lip resists bending (``LIP_HZ`` > 0): a torsional spring-damper
+    holds the part at the orientation it had in the cup's frame when the seal
+    formed, equal and opposite on the hand (a point pull alone lets long light
+    parts, forks and spoons, swing off the cup).  Its stiffness scales with the
+    part's inertia so it stays slow against the once-per-tick update.
     """
     cup_body = suction._ids(model)[1]
     pulled = suction._release(data, cup_body)
@@ -70,10 +69,13 @@ def apply(model, data, on: bool, force: float) -> int:
     err = rb @ (rc @ seal[1]).T  # the part's orientation error, world frame
     e = 0.5 * np.array([err[2, 1] - err[1, 2], err[0, 2] - err[2, 0], err[1, 0] - err[0, 1]])
     w = data.cvel[body, :3] - data.cvel[cup_body, :3]  # angular velocities (com-based, world axes)
-    inertia = float(np.max(model.body_inertia[body]))
+    ri = data.ximat[body].reshape(3, 3)  # principal axes of inertia, world frame
+    inertia = model.body_inertia[body]
     wn = 2 * np.pi * LIP_HZ
-    tau = -inertia * wn * wn * e - 2.0 * inertia * wn * w
+    tau = ri @ (-inertia * (wn * wn * (ri.T @ e) + 2.0 * wn * (ri.T @ w)))  # per principal axis
+    hand = model.body_parentid[cup_body]  # the reaction goes to the hand (the cup only slides on it)
     data.xfrc_applied[body, 3:] += tau
-    data.xfrc_applied[cup_body, 3:] -= tau
+    data.xfrc_applied[hand, 3:] -= tau
+    pulled.add(hand)
     pulled.add(body)
     return body
