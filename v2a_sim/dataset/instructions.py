@@ -11,6 +11,7 @@ samples are skipped and counted (``unproven``).
 from __future__ import annotations
 
 import itertools
+import math
 import random
 import signal
 import threading
@@ -20,6 +21,7 @@ from functools import lru_cache
 from engine import planner, tasks as tasks_mod
 from engine import catalogue as cat_mod
 from engine import scene as scene_mod
+from engine.primitives import PRIMITIVES, Fail, avoid_needs
 from engine.tokens import DIRS
 from engine.world import World
 
@@ -150,6 +152,43 @@ def _cycle_hazard(world, task: str, targets) -> bool:
     return world.aff[b].container and not world.aff[b].lid and world.fits(a, b)
 
 
+# ---------------------------------------------------------------- which searches may prove impossibility
+def _one_push_fails(w: World, i: int, d: str) -> bool:
+    """Pushing object i one step d from the start fails (blocked or out of reach)."""
+    P = PRIMITIVES
+    try:
+        s = P["move_to"](w, w.initial, i)
+        for k in sorted(avoid_needs(w, s)):
+            s = P["avoid"](w, s, k)
+        s = P["move_down"](w, s, None)
+        for k in sorted(avoid_needs(w, s)):
+            s = P["avoid"](w, s, k)
+        P["move_dir"](w, s, d)
+    except Fail:
+        return True
+    return False
+
+
+def worth_searching(w: World, task: str, targets, params) -> bool:
+    """A cheap necessary-looking sign that the planner may prove a rule-possible case impossible.
+
+    Only picks which candidates to hand to the planner when an invalid case is wanted;
+    the planner alone labels them.
+    """
+    if task == "push_dir":
+        return _one_push_fails(w, targets[0], params["direction"])
+    if task == "push_towards":
+        a, b = targets
+        (ax, ay), (bx, by) = w.initial.pos[a], w.initial.pos[b]
+        closer = [d for d, (dx, dy) in w.dirs.items()
+                  if math.hypot(ax + dx - bx, ay + dy - by) < math.hypot(ax - bx, ay - by)]
+        return all(_one_push_fails(w, a, d) for d in closer)
+    if task == "pick_up_move_dir":
+        (x, y), (dx, dy) = w.initial.pos[targets[0]], w.dirs[params["direction"]]
+        return not w.in_reach((x + dx, y + dy))
+    return True
+
+
 # ---------------------------------------------------------------- one scene
 def _candidates(n: int, t, rng: random.Random, focus: frozenset) -> list:
     tgs = [(i,) for i in range(n)] if t.arity == 1 else list(itertools.permutations(range(n), 2))
@@ -182,6 +221,8 @@ class SceneWork:
             key = (tpl.id, targets, tuple(params.items()))
             rule = t.impossible(self.world, targets, params)
             if key in self.used or (rule is not None and want) or (rule is None and not want and budget == 0):
+                continue
+            if rule is None and not want and not worth_searching(self.world, t.name, targets, params):
                 continue
             refs = [language.describe(self.scene, x, kind, self.rng) for x, kind in zip(targets, tpl.refs)]
             if any(ref is None for ref in refs):
