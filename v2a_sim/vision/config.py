@@ -29,6 +29,7 @@ class Config:
     attr_lr: float = 1e-3
     seed: int = 0
     train_limit: int | None = None  # scenes of train used (None: all rendered)
+    detector_samples: bool = True  # also train attributes on the SegNet's own masks
     threads: int = 1  # 1 beats 2 on a shared 2-core machine (measured: 2-4x)
 
 

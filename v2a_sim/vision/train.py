@@ -1,5 +1,7 @@
 """Training loops: SegNet on rendered masks, then the ResNet-34 attribute network.
 
+The attribute network trains on ground-truth-mask crops plus the crops of the
+trained SegNet's own masks matched to ground truth (``detector_samples``).
 Deterministic for a seed (torch and numpy seeded, batches from a seeded
 permutation, single-process).  Each stage ends with an atomic checkpoint;
 a rerun with the same ``--out`` resumes after the last finished stage
@@ -75,11 +77,32 @@ def train_seg(cfg: C.Config, train: data.Split, progress=True) -> tuple:
     return net, log
 
 
-def attr_tensors(split: data.Split) -> tuple:
-    res = (split.pos - split.geo).astype(np.float32)
-    res = np.nan_to_num(np.clip(res, -0.15, 0.15))
-    return (torch.from_numpy(split.crops), torch.from_numpy(split.feats), torch.from_numpy(split.y),
-            torch.from_numpy(res))
+def detector_samples(seg_net, split: data.Split, crop: int) -> dict:
+    """Attribute samples from the SegNet's own masks (matched to ground truth by IoU >= 0.5),
+    so the attribute network also sees the mask errors it will meet at test time."""
+    from . import pipeline
+    out = {k: [] for k in ("crops", "feats", "y", "pos", "geo")}
+    index = {(int(r), int(i)): k for k, (r, i) in enumerate(split.obj)}
+    for row, masks in enumerate(pipeline.detect(seg_net, split.rgb, split.depth, cam=split.cam)):
+        gts = {i: split.seg[row] == i for (r, i) in index if r == row}
+        for g, p in segment.match(masks, gts).items():
+            f, xy = data.features(split.cam, masks[p], split.depth[row])
+            out["crops"].append(data.make_input(split.rgb[row], masks[p], crop))
+            out["feats"].append(f)
+            out["geo"].append(xy)
+            out["y"].append(split.y[index[(row, g)]])
+            out["pos"].append(split.pos[index[(row, g)]])
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
+def attr_tensors(split, extra: dict | None = None) -> tuple:
+    parts = [dict(crops=split.crops, feats=split.feats, y=split.y, pos=split.pos, geo=split.geo)]
+    if extra is not None and len(extra["y"]):
+        parts.append(extra)
+    cat = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    res = np.nan_to_num(np.clip((cat["pos"] - cat["geo"]).astype(np.float32), -0.15, 0.15))
+    return (torch.from_numpy(cat["crops"]), torch.from_numpy(np.nan_to_num(cat["feats"])),
+            torch.from_numpy(cat["y"].astype(np.int64)), torch.from_numpy(res))
 
 
 def crops_float(c: torch.Tensor) -> torch.Tensor:
@@ -112,11 +135,12 @@ def attr_accuracy(pred: dict, y: np.ndarray) -> dict:
     return acc
 
 
-def train_attr(cfg: C.Config, train: data.Split, val: data.Split | None, progress=True) -> tuple:
+def train_attr(cfg: C.Config, train: data.Split, val: data.Split | None, progress=True,
+               extra: dict | None = None) -> tuple:
     gen = seed_all(cfg.seed + 1)
     net = nets.AttrNet(labels.vocab().sizes(), cfg.attr_width, n_feats=data.N_FEATS)
     opt = torch.optim.AdamW(net.parameters(), cfg.attr_lr, weight_decay=1e-4)
-    c, f, y, res = attr_tensors(train)
+    c, f, y, res = attr_tensors(train, extra)
     steps = cfg.attr_epochs * -(-len(c) // cfg.attr_batch)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, cfg.attr_lr, total_steps=max(steps, 1))
     log, best = [], (-1.0, None)
@@ -156,6 +180,13 @@ def payload(cfg: C.Config, seg_net, attr_net, log: dict) -> dict:
             "attr": attr_net.state_dict() if attr_net is not None else {}, "log": log}
 
 
+SEG_KEYS = ("seg_width", "seg_epochs", "seg_batch", "seg_lr", "seed", "train_limit", "threads")
+
+
+def _seg_key(cfg: dict) -> tuple:
+    return tuple(cfg.get(k) for k in SEG_KEYS)
+
+
 def run(data_dir, out, cfg: C.Config, progress: bool = True) -> dict:
     """Train both stages (resuming after a finished SegNet stage) and write ``out``."""
     torch.set_num_threads(min(cfg.threads, 2))
@@ -163,7 +194,7 @@ def run(data_dir, out, cfg: C.Config, progress: bool = True) -> dict:
     stage = out.with_name(out.name + ".seg.pt")
     train = data.load(data_dir, "train", cfg.train_limit, cfg.crop, progress)
     t0 = time.time()
-    if stage.is_file() and C.load(stage)["config"] == C.as_dict(cfg):
+    if stage.is_file() and _seg_key(C.load(stage)["config"]) == _seg_key(C.as_dict(cfg)):
         ck = C.load(stage)
         seg_net = nets.SegNet(cfg.seg_width)
         seg_net.load_state_dict(ck["seg"])
@@ -178,11 +209,14 @@ def run(data_dir, out, cfg: C.Config, progress: bool = True) -> dict:
             val = data.load(data_dir, "val", None, cfg.crop, progress)
         except Exception as exc:  # an unrendered val split only loses model selection
             _log(f"no validation split used ({exc})")
-    attr_net, attr_log = train_attr(cfg, train, val, progress)
+    extra = detector_samples(seg_net, train, cfg.crop) if cfg.detector_samples else None
+    attr_net, attr_log = train_attr(cfg, train, val, progress, extra)
+    n_extra = int(len(extra["y"])) if extra is not None else 0
     log = {"seg": seg_log, "attr": attr_log, "train_scenes": len(train.records),
-           "train_objects": int(len(train.crops)), "seconds": time.time() - t0}
+           "train_objects": int(len(train.crops)), "detector_samples": n_extra, "seconds": time.time() - t0}
     C.save(out, payload(cfg, seg_net, attr_net, log))
     return {"checkpoint": str(out), "train_scenes": len(train.records), "train_objects": int(len(train.crops)),
+            "detector_samples": n_extra,
             "seg_loss": seg_log[-1]["seg_loss"] if seg_log else None,
             "attr_loss": attr_log[-1]["attr_loss"] if attr_log else None,
             "val_overall": max((e.get("val_overall", -1) for e in attr_log), default=None),
