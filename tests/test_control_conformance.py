@@ -3,7 +3,10 @@
 Each task's scene is ``control_cases.case(task)``; its plan must succeed in
 the engine and in the simulated state, and every corrupted copy of it (one
 token deleted, or two neighbours swapped) that the engine rejects must fail
-physically too.  Tasks whose plans need open/close are expected failures
+physically too, except those the engine rejects for a missing ``avoid``
+(a deleted or misplaced avoid token): the controller then does not look for
+that neighbour, and it is touched only when it stands in the hand's way (a
+low tray beside a glass is not); ``v2a compare`` counts those cases.  Tasks whose plans need open/close are expected failures
 (the lid controller is not there yet), strict, so a fix shows up.
 """
 from __future__ import annotations
@@ -14,7 +17,8 @@ from control_cases import UNSUPPORTED, case, corruptions
 
 pytest.importorskip("mujoco")
 
-from engine import tasks  # noqa: E402
+from engine import checker, tasks  # noqa: E402
+from engine.world import World  # noqa: E402
 from v2a_sim.control.physics import new  # noqa: E402
 from v2a_sim.control.rollout import physical, rollout  # noqa: E402
 
@@ -35,7 +39,10 @@ def test_ground_truth_succeeds_and_corruptions_fail(task):
     out = rollout(ph, task, tg, p, list(plan))
     assert out["symbolic"]["success"]
     assert out["physical"]["success"], out["physical"]
+    w = World(ph.scene)
     for bad in corruptions(rec, task, tg, p, plan):
+        if checker.check(w, list(bad), task, tg, p).error == "not_avoided":
+            continue  # fails physically only when the unlisted neighbour is in the hand's way (docs/control.md)
         v, _, _ = physical(ph, list(bad), task, tg, p)
         assert not v.success, (bad, v)
 

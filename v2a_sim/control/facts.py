@@ -27,7 +27,7 @@ def held_up(rig, i: int) -> bool:
 
 def inside(rig, i: int, j: int) -> bool:
     ph = rig.ph
-    if i == rig.held or not ph.scene.objects[j].aff.container:
+    if i == rig.held or not ph.scene.objects[j].aff.container or ("shattered", i) in rig.events:
         return False
     c, r, floor, rim = geo.cavity(ph, j)
     p = ph.obj_pos(i)
@@ -37,7 +37,7 @@ def inside(rig, i: int, j: int) -> bool:
 def on_top(rig, i: int, j: int) -> bool:
     """i rests on j: touches j, not the table, over j's footprint, not held."""
     ph = rig.ph
-    if i == rig.held:
+    if i == rig.held or ("shattered", i) in rig.events:
         return False
     touches = ph.object_touches(i)
     return bool(j in touches and -2 not in touches

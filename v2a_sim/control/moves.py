@@ -173,16 +173,28 @@ def lower_held(rig, j: int) -> float:
         rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
     bottom = placement_bottom(rig, j)
     goal = bottom + rig.hold_dz
-    f0 = ph.wrist_force()[2]
+    rig.tick(6, rig.allowed())
+    f0 = _fz(rig, 3)
     p = ph.tcp_pos()
     n = max(1, int(math.ceil((p[2] - goal) / 0.01)))
+    hits = 0
     for k in range(1, n + 1):
-        rig.go([p[0], p[1], p[2] + (goal - p[2]) * k / n], speed=SLOW, allowed=rig.allowed(j), settle=0)
-        if abs(ph.wrist_force()[2] - f0) > 4.0:
-            break  # the held object met something: stop here
+        rig.go([p[0], p[1], p[2] + (goal - p[2]) * k / n], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
+        hits = hits + 1 if abs(_fz(rig, 2) - f0) > 3.0 else 0
+        if hits >= 2:
+            break  # the held object rests on something: stop here
     rig.tick(5, rig.allowed(j))
     check_held(rig, "lowering")
     return float(ph.obj_pos(rig.held)[2])
+
+
+def _fz(rig, ticks: int) -> float:
+    """Mean vertical wrist force over ``ticks`` ticks (the arm holding still)."""
+    out = 0.0
+    for _ in range(ticks):
+        rig.tick(1, rig.allowed(rig.where))
+        out += rig.ph.wrist_force()[2]
+    return out / ticks
 
 
 # ---------------------------------------------------------------- push
