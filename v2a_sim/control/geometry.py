@@ -31,6 +31,12 @@ def footprint_gap(ph, i: int, j: int) -> float:
     return d - _radius_towards(ph, i, pj) - _radius_towards(ph, j, pi)
 
 
+def footprint_gap_point(ph, i: int, xy) -> float:
+    """Approximate distance from a point to object i's footprint (negative inside)."""
+    p = ph.obj_pos(i)[:2]
+    return float(np.linalg.norm(np.asarray(xy) - p)) - _radius_towards(ph, i, xy)
+
+
 def _radius_towards(ph, i: int, xy) -> float:
     ex, ey, _ = ph.scene.objects[i].bbox
     v = local_xy(ph, i, xy)

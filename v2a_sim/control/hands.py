@@ -17,11 +17,11 @@ import numpy as np
 from . import geometry as geo
 from . import ik as ik_mod
 from .moves import controller, check_held
-from .physics import G
+from .physics import FINGER_CLOSE, G
 from .rig import PhysFail
 
 SOFT_N, HARD_N = 18.0, 70.0
-CRUSH_N = 25.0
+CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
 
@@ -77,7 +77,7 @@ def grasp(rig, grip: str) -> dict:
         force = SOFT_N if grip == "soft" else HARD_N
         start = ph.finger_opening() / 2
         for k in range(1, 16):  # close over 0.12 s so the pads meet the object gently
-            ph.set_fingers(start * (1 - k / 15), force)
+            ph.set_fingers(start + (FINGER_CLOSE - start) * k / 15, force)
             rig.tick(1, rig.allowed(i))
         held = []
         for _ in range(15):
@@ -145,7 +145,7 @@ def weight(rig) -> dict:
 def stiffness(rig) -> dict:
     i = _lowered_empty(rig)
     ph = rig.ph
-    ph.set_fingers(0.0, 12.0)
+    ph.set_fingers(FINGER_CLOSE, 12.0)
     xs, fs = [], []
     for _ in range(50):
         rig.tick(1, rig.allowed(i))

@@ -47,13 +47,14 @@ def rise(rig, allowed) -> None:
     p = rig.ph.tcp_pos()
     z = rig.travel_z()
     if p[2] < z - 0.005:
-        speed = 0.8 if rig.held < 0 else 0.45 if rig.grip == "attach" else 0.6
+        speed = 0.8 if rig.held < 0 else 0.3 if rig.rim else 0.45 if rig.grip == "attach" else 0.6
         rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
 
 
 def travel(rig, xy, allowed) -> None:
     rise(rig, allowed)
-    rig.go([xy[0], xy[1], rig.travel_z()], allowed=allowed, tol=0.008)
+    speed = 0.4 if rig.rim and rig.held >= 0 else 1.2  # a rim grip swings: travel gently
+    rig.go([xy[0], xy[1], rig.travel_z()], speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
 
@@ -130,8 +131,45 @@ def grasp_height(ph, j: int) -> float:
     return float(min(max(h / 2.0, h - 0.03, 0.013), h - 0.006) + ph.obj_pos(j)[2])
 
 
+def rim_grip(ph, j: int) -> bool:
+    """A lidless container too wide to straddle, gripped by fingers: take it by its rim."""
+    a = ph.scene.objects[j].aff
+    return a.container and not a.lid and a.grip in ("soft", "hard") and not geo.straddles(ph, j)
+
+
+def lower_at_rim(rig, j: int, avoid) -> dict:
+    """Fingers open either side of the container's wall, on the rim point the hand can reach most freely."""
+    ph = rig.ph
+    c = ph.obj_pos(j)
+    o = ph.scene.objects[j]
+    r = min(o.bbox[0], o.bbox[1]) / 2.0
+    mind = [k for k in range(ph.n) if k != j and (k in avoid or geo.footprint_gap(ph, j, k) >= 0.04)]
+
+    def score(a):
+        u = np.array([math.cos(a), math.sin(a)])
+        spot = c[:2] + u * (r + 0.03)
+        free = min((geo.footprint_gap_point(ph, k, spot) for k in mind), default=1.0)
+        return (round(min(free, 0.05), 3), -abs(math.cos(a) - (-1.0)))  # clear first, then the robot's side
+
+    a = max((math.pi + k * math.pi / 4 for k in range(8)), key=score)
+    u = np.array([math.cos(a), math.sin(a)])
+    ph.set_fingers(0.04)
+    rig.turn(a, allowed=rig.allowed())
+    tcp = c[:2] + u * (r - 0.01)
+    top = c[2] + ph.height[j]
+    p = ph.tcp_pos()
+    rig.go([tcp[0], tcp[1], p[2]], allowed=rig.allowed())
+    rig.line([tcp[0], tcp[1], top + 0.04], speed=0.8, allowed=rig.allowed(), step=0.1)
+    rig.line([tcp[0], tcp[1], top - 0.012], allowed=rig.allowed(j), step=0.03)
+    rig.rim = True
+    return {"yaw": round(rig.yaw, 3), "rim": True}
+
+
 def lower_at(rig, j: int, avoid) -> dict:
     ph = rig.ph
+    rig.rim = False
+    if rim_grip(ph, j):
+        return lower_at_rim(rig, j, avoid)
     yaw = geo.approach_yaw(ph, j, avoid)
     straddle = geo.straddles(ph, j) and ph.scene.objects[j].aff.grip != "attach"
     ph.set_fingers(0.04)

@@ -23,6 +23,7 @@ from . import vacuum
 
 G = 9.81
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
+FINGER_CLOSE = -0.015  # finger target that squeezes (past the joint's closed limit)
 
 
 def tune(model) -> None:
@@ -33,6 +34,10 @@ def tune(model) -> None:
     """
     model.opt.timestep = 0.002
     model.opt.noslip_iterations = 0
+    # Finger targets may go 15 mm past closed, so the servo (kp 2000) can squeeze a thin wall
+    # up to the force limit instead of kp x (remaining gap) (7 N on a 7 mm bowl rim).
+    for name in arm_mod.FINGER_ACTUATORS:
+        model.actuator_ctrlrange[model.actuator(name).id, 0] = FINGER_CLOSE
 
 
 class Physics:
@@ -144,7 +149,7 @@ class Physics:
     def set_fingers(self, half_opening: float, force: float | None = None) -> None:
         """Finger position target (m per finger, 0..0.04) with an optional force limit (N)."""
         d, m = self.data, self.model
-        d.ctrl[self.finger_act] = float(np.clip(half_opening, 0.0, 0.04))
+        d.ctrl[self.finger_act] = float(np.clip(half_opening, FINGER_CLOSE, 0.04))
         if force is None:
             m.actuator_forcerange[self.finger_act] = self.finger_force0
         else:

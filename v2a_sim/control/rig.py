@@ -66,6 +66,7 @@ class Rig:
         self.tare = self._settle_force()
         self.budget_end = None
         self.continuous = False
+        self.rim = False  # the held container is gripped by its rim (lift it gently)
 
     # ------------------------------------------------------------ budget / watch
     def begin(self) -> None:
