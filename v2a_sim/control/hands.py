@@ -173,6 +173,10 @@ def _touch_top(rig, i: int, depth: float) -> list:
     ph.set_fingers(0.0)
     c = ph.obj_pos(i)
     top = c[2] + ph.height[i]
+    spot = geo.flat_spot(ph, i, patch=0.012)  # a flat patch of the top (ray cast), not a slot or a rim
+    if spot is not None:
+        c = np.array([spot[0][0], spot[0][1], c[2]])
+        top = max(spot[1], c[2] + 0.002)
     rig.line([*ph.tcp_pos()[:2], top + 0.03], allowed=rig.allowed(i), step=0.06)
     rig.go([c[0], c[1], top + 0.03], allowed=rig.allowed(i))
     samples, z = [], top + 0.03
@@ -197,8 +201,7 @@ def roughness(rig) -> dict:
     if not samples:
         raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
     p = ph.tcp_pos()
-    yaw = ph.obj_yaw(i)
-    d = np.array([math.cos(yaw), math.sin(yaw), 0.0]) * 0.02
+    d = _slide_dir(ph, i, p) * 0.015
     ratios = []
     for k in range(1, 9):
         rig.go(p + d * k / 8, speed=0.05, allowed=rig.allowed(i), settle=1)
@@ -209,6 +212,18 @@ def roughness(rig) -> dict:
     if len(ratios) < 3:
         raise PhysFail("no_contact", f"the fingertip lost contact with object {i} while sliding")
     return _record(rig, "roughness", i, round(float(np.median(ratios)), 3), "friction_coefficient")
+
+
+def _slide_dir(ph, i: int, p) -> np.ndarray:
+    """The horizontal direction (of four) along which the top stays under the fingertip longest."""
+    yaw = ph.obj_yaw(i)
+    best, out = -1, np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    for k in range(4):
+        v = np.array([math.cos(yaw + k * math.pi / 2), math.sin(yaw + k * math.pi / 2), 0.0])
+        hits = sum(geo.ray_down(ph, p[:2] + v[:2] * t)[0] == i for t in (0.005, 0.01, 0.015, 0.02))
+        if hits > best:
+            best, out = hits, v
+    return out
 
 
 def elasticity(rig) -> dict:

@@ -242,6 +242,25 @@ def riders(ph, i: int) -> set:
             and geo.inside_footprint(ph, i, ph.obj_pos(k)[:2])}
 
 
+def _push_yaw(ph, i: int, start, u, ride) -> float:
+    """Closed fingers across the push (a wide pusher) or along it (a narrow one): whichever keeps the
+    20 cm hand farther from the other objects around the start point."""
+    across, along = math.atan2(u[1], u[0]) + math.pi / 2, math.atan2(u[1], u[0])
+    others = [k for k in range(ph.n) if k != i and k not in ride]
+    if not others:
+        return across
+
+    def clear(yaw):
+        v = np.array([math.cos(yaw), math.sin(yaw)])
+        best = 1e9
+        for k in others:
+            pk = ph.obj_pos(k)[:2]
+            t = float(np.clip(np.dot(pk - start, v), -geo.HAND_HALF_LEN, geo.HAND_HALF_LEN))
+            best = min(best, geo.footprint_gap_point(ph, k, start + t * v))
+        return best
+    return max((across, along), key=lambda y: (round(min(clear(y), 0.05), 3), y == across))
+
+
 def push(rig, d: str, u: np.ndarray) -> dict:
     ph = rig.ph
     if rig.held >= 0:
@@ -263,7 +282,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     zt = max(c0[2] + h + 0.03, ph.tcp_pos()[2])
     rig.line([*ph.tcp_pos()[:2], zt], allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
-    yaw = math.atan2(u[1], u[0]) + math.pi / 2  # fingers across the push direction
+    yaw = _push_yaw(ph, i, start, u, ride)
     rig.turn(yaw, allowed=allowed)
     rig.line([start[0], start[1], zt], allowed=allowed, step=0.06)
     zp = max(0.012, min(h / 2.0, 0.035))
