@@ -173,9 +173,11 @@ def lower_at(rig, j: int, avoid) -> dict:
     yaw = geo.approach_yaw(ph, j, avoid)
     straddle = geo.straddles(ph, j) and ph.scene.objects[j].aff.grip != "attach"
     ph.set_fingers(0.04)
-    rig.turn(yaw, allowed=rig.allowed())
     c = ph.obj_pos(j)
     z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
+    yaw = _reachable_yaw(rig, [(c[0], c[1], z), (c[0], c[1], c[2] + ph.height[j] + 0.04)], yaw,
+                         free=not straddle or geo.narrow_yaw(ph, j)[1] > 0.8 * max(ph.scene.objects[j].bbox[:2]))
+    rig.turn(yaw, allowed=rig.allowed(), exact=True)
     if ph.scene.objects[j].aff.grip == "attach" and not straddle:
         spot = geo.flat_spot(ph, j)  # where the suction cup can seal, near the centre of mass
         if spot is not None and np.linalg.norm(spot[0] - c[:2]) < 0.03:
@@ -188,6 +190,19 @@ def lower_at(rig, j: int, avoid) -> dict:
         rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1)
     rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04)
     return {"yaw": round(rig.yaw, 3), "straddle": straddle}
+
+
+def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
+    """The yaw nearest the current hand among yaw, yaw + pi (and, when the object allows,
+    yaw +- pi/2) whose poses at ``points`` IK reaches; ``yaw`` itself when none does."""
+    from . import ik as ik_mod
+    cands = [(0, yaw), (0, yaw + math.pi)] + ([(1, yaw + math.pi / 2), (1, yaw - math.pi / 2)] if free else [])
+    cands = [(q, rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi) for q, y in cands]
+    cands = [y for q, y in sorted(cands, key=lambda c: (c[0], abs(c[1] - rig.yaw)))]
+    for y in cands:
+        if all(any(rig.ik.solve(p, ik_mod.down_mat(y), seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):
+            return y
+    return cands[0]
 
 
 def placement_bottom(rig, j: int) -> float:

@@ -183,11 +183,11 @@ class Rig:
         self.tick(2, allowed, watch)
         self.converge(pos, allowed, watch)
 
-    def turn(self, yaw: float, allowed=frozenset()) -> None:
-        """Turn the hand (about the vertical) to a finger yaw, the nearer of yaw and yaw + pi."""
+    def turn(self, yaw: float, allowed=frozenset(), exact: bool = False) -> None:
+        """Turn the hand (about the vertical) to a finger yaw: the nearer of yaw and yaw + pi, or ``exact``."""
         cur = self.yaw
         d = (yaw - cur + math.pi / 2) % math.pi - math.pi / 2
-        self.yaw = cur + d
+        self.yaw = yaw if exact else cur + d
         self.go(self.ph.tcp_pos(), ik_mod.down_mat(self.yaw), allowed=allowed)
 
     # ------------------------------------------------------------ sensing
