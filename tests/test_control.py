@@ -155,3 +155,14 @@ def test_cli_compare_on_a_tiny_split(tmp_path):
     assert (tmp_path / "rep.md").read_text().startswith("# Symbolic vs physical")
     bad = _v2a("compare", "--data", str(tmp_path / "data"), "--split", "nope", "--quiet")
     assert bad.returncode == 2
+
+
+def test_cli_rollout_on_a_muble_scene_file(tmp_path):
+    from test_engine_cli import MUBLE
+    f = tmp_path / "muble.json"
+    f.write_text(json.dumps(MUBLE))
+    plan = "move::0 move::down grasp::soft move::up"
+    r = _v2a("rollout", "--scene", str(f), "--task", "pick_up", "--targets", "0", "--plan", plan)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["symbolic"]["success"] and out["physical"]["success"], out["physical"]
