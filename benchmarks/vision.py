@@ -56,14 +56,16 @@ def main() -> None:
     cfg, seg_net, attr_net, trained = _nets(args)
     split = data.load(_data(args), args.split, args.n, cfg.crop, progress=False)
     n = len(split.rgb)
-    pipeline.detect(seg_net, split.rgb[:1], split.depth[:1], bs=1)
+    pipeline.detect(seg_net, split.rgb[:1], split.depth[:1], bs=1, cam=split.cam)
     t0 = time.perf_counter()
-    found = [pipeline.detect(seg_net, split.rgb[i:i + 1], split.depth[i:i + 1], bs=1)[0] for i in range(n)]
+    found = [pipeline.detect(seg_net, split.rgb[i:i + 1], split.depth[i:i + 1], bs=1, cam=split.cam)[0]
+             for i in range(n)]
     t_seg = time.perf_counter() - t0
     if not trained:
         found = [[split.seg[i] == k for k in sorted(set(split.seg[i].ravel()) - {253, 254, 255})] for i in range(n)]
     t1 = time.perf_counter()
-    n_obj = sum(len(pipeline.describe(attr_net, split.rgb[i], split.depth[i], found[i], cfg.crop)) for i in range(n))
+    n_obj = sum(len(pipeline.describe(attr_net, split.rgb[i], split.depth[i], found[i], cfg.crop, split.cam))
+                for i in range(n))
     t_attr = time.perf_counter() - t1
     print(json.dumps({"benchmark": "vision", "images": n, "objects": n_obj, "image_size": list(split.rgb.shape[1:3]),
                       "trained": trained, "seg_width": cfg.seg_width, "attr_width": cfg.attr_width, "crop": cfg.crop,

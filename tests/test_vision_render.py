@@ -99,3 +99,16 @@ def test_same_seed_same_weights(train_split):
     a = train.train_attr(cfg, train_split, None, progress=False)[0].state_dict()
     b = train.train_attr(cfg, train_split, None, progress=False)[0].state_dict()
     assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_infer_from_one_rendered_scene_file(rendered, checkpoint, tmp_path):
+    from v2a_sim import cli
+    rec = json.loads((rendered / "test" / "scenes.jsonl").read_text().splitlines()[0])
+    (tmp_path / "scene.json").write_text(json.dumps(rec))
+    frames = tmp_path / "frames"
+    assert cli.main(["render", "--scene", str(tmp_path / "scene.json"), "--out", str(frames),
+                     "--width", "120", "--height", "80"]) == 0
+    out = tmp_path / "one.jsonl"
+    assert cli.main(["vision", "infer", "--frames", str(frames), "--ckpt", str(checkpoint), "--out", str(out)]) == 0
+    got = json.loads(out.read_text())
+    assert got["inferred"] is True and all(o["gt_index"] is None for o in got["objects"])

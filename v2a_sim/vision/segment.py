@@ -2,7 +2,8 @@
 
 Targets at image resolution: foreground (any object pixel; arm, table and
 background are not) and, on foreground pixels, the (dy, dx) offset from the
-pixel to its instance's centre of mass.  Decoding: foreground where p > 0.5;
+pixel to its instance's centre of mass.  Decoding: foreground where p >
+``FG_THRESHOLD``;
 each 8-connected foreground region is one instance, unless its pixels' votes
 (pixel + predicted offset) form two or more separate clusters (votes drawn
 into an image, dilated by ``VOTE_RADIUS``, connected) that each hold at least
@@ -18,7 +19,10 @@ from torch.nn import functional as F
 
 VOTE_RADIUS = 3
 MIN_SHARE = 0.15
-MIN_PIXELS = 8
+MIN_PIXELS = 16  # chosen on val (precision up, recall unchanged)
+# Foreground is trained with positives weighted x3, which shifts the logit by log 3:
+# p > 0.75 is the calibrated p > 0.5 (also the best recall on val).
+FG_THRESHOLD = 0.75
 MIN_VOTES = 12  # pixels a vote cluster must hold to split a region
 MAX_OBJECTS = 250  # labels >= this are background / table / arm
 
@@ -84,7 +88,7 @@ def _split(ys, xs, off, shape) -> np.ndarray | None:
 def decode(out: torch.Tensor, shape: tuple) -> np.ndarray:
     """Instance labels (H, W) int16 (-1 background, 0..K-1 instances) of one output (3, H, W)."""
     import cv2
-    fg = (torch.sigmoid(out[0]) > 0.5).numpy()
+    fg = (torch.sigmoid(out[0]) > FG_THRESHOLD).numpy()
     off = out[1:].numpy()
     n_comp, comp = cv2.connectedComponents(fg.astype(np.uint8), connectivity=8)
     lab = np.full(fg.shape, -1, np.int64)
