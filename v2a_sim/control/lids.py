@@ -22,6 +22,7 @@ OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open 
 OPEN_GOAL, CLOSE_GOAL = 1.75, 0.25
 LEAD = 0.3  # rad the commanded arc runs ahead of the measured hinge angle
 COMPLIANCE = 0.1  # arm servo stiffness scale while the hand follows the hinge
+HAND_SHARE = 1.0  # share of the lid's turn the hand turns with it (0.5 dragged the pot)
 
 
 EXPERIMENTAL = os.environ.get("V2A_LIDS", "") == "experimental"
@@ -71,7 +72,8 @@ def cup_pose(ph, i: int, theta: float, hand0) -> tuple:
     """(tcp position, orientation) with the cup on the lid spot, the hand turned with the lid."""
     p, n = lid_point(ph, i, theta)
     axis = ph.obj_mat(i) @ np.array([0.0, -1.0, 0.0])
-    return p + CUP_REACH * n, axis_rot(axis, theta) @ hand0
+    mat = axis_rot(axis, HAND_SHARE * theta) @ hand0  # the wrist turns less than the lid; the cup tilts on it
+    return p - CUP_REACH * mat[:, 2], mat
 
 
 def _turn_lid(rig, i: int, goal: float) -> dict:

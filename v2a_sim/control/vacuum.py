@@ -64,7 +64,7 @@ def apply(model, data, on: bool, force: float) -> int:
         data.xfrc_applied[b, :3] += f
         data.xfrc_applied[b, 3:] += np.cross(point - data.xipos[b], f)
     pulled.add(body)
-    if LIP_HZ <= 0:
+    if LIP_HZ <= 0 or model.jnt_type[model.body_jntadr[body]] != 0:  # the lip holds free parts, not lids
         return body
     err = rb @ (rc @ seal[1]).T  # the part's orientation error, world frame
     e = 0.5 * np.array([err[2, 1] - err[1, 2], err[0, 2] - err[2, 0], err[1, 0] - err[0, 1]])
