@@ -105,8 +105,13 @@ def _moved(s: State, i: int, xy) -> tuple:
     pos = list(s.pos)
     pos[i] = xy
     for j in descendants(s, i):
-        pos[j] = (pos[j][0] + dx, pos[j][1] + dy)
+        pos[j] = (_snap(pos[j][0] + dx), _snap(pos[j][1] + dy))
     return tuple(pos)
+
+
+def _snap(v: float) -> float:
+    """Positions live on a 1e-9 m grid: a step and its reverse give the same float again."""
+    return round(v, 9)
 
 
 def _with(seq: tuple, i: int, v) -> tuple:
@@ -135,7 +140,7 @@ def move_to(w: World, s: State, i: int) -> State:
 def move_dir(w: World, s: State, d: str) -> State:
     dx, dy = w.dirs[d]
     if not s.down:
-        xy = (s.xy[0] + dx, s.xy[1] + dy)
+        xy = (_snap(s.xy[0] + dx), _snap(s.xy[1] + dy))
         if not w.in_reach(xy):
             raise Fail("out_of_reach", f"one step {d} leaves the workspace")
         return s._replace(arm=POINT, xy=xy, avoid=_NO)
@@ -154,7 +159,7 @@ def _pushing(w: World, s: State, d: str, dx: float, dy: float) -> tuple:
     if s.support[i] >= 0:
         raise Fail("not_on_table", f"object {i} rests on object {s.support[i]}; only table objects slide")
     x, y = s.pos[i]
-    xy = (x + dx, y + dy)
+    xy = (_snap(x + dx), _snap(y + dy))
     if not w.in_reach(xy):
         raise Fail("out_of_reach", f"pushing object {i} {d} leaves the workspace")
     swept = w.swept(i, s.pos[i], s.yaw[i], dx, dy)
@@ -196,6 +201,8 @@ def lowering(w: World, s: State) -> tuple:
 def _lowering(w: World, s: State) -> tuple:
     target = _over(s)
     if target >= 0:
+        if target in _held_group(s):
+            raise Fail("is_held", f"object {target} is carried with the held object {s.held}")
         if ("shattered", target) in s.facts:
             raise Fail("shattered", f"object {target} is shattered")
         c = enclosing_closed(w, s, target)
@@ -267,6 +274,8 @@ def release(w: World, s: State, _=None) -> State:
 
 
 def _placement(w: World, s: State, h: int, j: int, dropped: bool) -> str:
+    if j in _held_group(s):
+        raise Fail("cannot_place", f"object {j} is carried with object {h}; it cannot go on or in it")
     a = w.aff[j]
     empty = not any(("inside", k, j) in s.facts for k in range(w.n))
     if a.container and (not a.lid or ("open", j) in s.facts) and empty and w.fits(h, j):

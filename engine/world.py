@@ -100,16 +100,18 @@ class World:
 
 def group(s: State, i: int) -> frozenset:
     """i, what it rests on, and what rests on or in it: the objects that move as one."""
-    root = i
-    while s.support[root] >= 0:
-        root = s.support[root]
+    root = _root(s, i)
     return frozenset(j for j in range(len(s.support)) if _root(s, j) == root)
 
 
 def _root(s: State, j: int) -> int:
-    while s.support[j] >= 0:
+    """The table-standing object under j. Supports never form a cycle (release refuses
+    to put an object on or in what it carries); the bound only guards that invariant."""
+    for _ in range(len(s.support)):
+        if s.support[j] < 0:
+            return j
         j = s.support[j]
-    return j
+    raise AssertionError(f"support cycle through object {j}: {s.support}")
 
 
 def descendants(s: State, i: int) -> tuple:

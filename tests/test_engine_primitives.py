@@ -190,3 +190,44 @@ def test_verdict_state_is_the_one_before_the_failing_step(kitchen):
 def test_point_lowering_lands_on_nothing(kitchen):
     s = final(kitchen, "move::3 move::down grasp::attach move::up move::behind move::down")
     assert s.arm == POINT and s.down
+
+
+def _data_world(name):
+    import json
+    from pathlib import Path
+
+    from engine import scene
+    from engine.world import World
+    return World(scene.from_record(json.loads((Path(__file__).parent / "data" / name).read_text())))
+
+
+def test_an_object_cannot_go_into_what_rests_in_it():
+    """Regression: releasing bowl 1 into bowl 5 while 5 sat in 1 made a support cycle
+    and both the checker and the planner looped forever."""
+    from engine import planner
+    w = _data_world("support_cycle_scene.json")
+    plan = ("move::5 avoid::1 avoid::3 move::down grasp::soft move::up move::1 avoid::3 avoid::5 "
+            "move::down release move::up avoid::3 avoid::5 move::down grasp::soft move::up move::5 "
+            "avoid::3 move::down release move::up move::1 move::down")
+    v = run(w, plan)
+    assert v.error in ("is_held", "cannot_place", "not_avoided", "lid_closed"), v.message
+    s = final(w, "move::5 avoid::1 avoid::3 move::down grasp::soft move::up move::1 avoid::3 avoid::5 "
+                 "move::down release")
+    assert ("inside", 5, 1) in s.facts
+    fails(w, "move::5 avoid::1 avoid::3 move::down grasp::soft move::up move::1 avoid::3 avoid::5 "
+             "move::down release move::up avoid::3 avoid::5 move::down grasp::soft move::up move::5 "
+             "move::down", "is_held", 18)
+    # the small bowl always nests inside the big one, never on top: proven, not looped
+    r = planner.solve(w, "stack", (5, 1), {})
+    assert r.plan is None and r.reason.startswith("no sequence"), r.reason
+
+
+def test_a_push_and_its_reverse_return_to_the_same_state():
+    """Regression: float drift (x + 0.1 - 0.1 != x) kept impossible pushes unproven."""
+    from engine import planner
+    w = make_world(obj("thermos1", 0.4922, -0.0246), obj("bowl1", 0.62, 0.25))
+    s = final(w, "move::0 move::down move::front move::behind move::right move::left")
+    assert s.pos[0] == w.initial.pos[0]
+    w = _data_world("push_drift_scene.json")
+    r = planner.solve(w, "push_towards", (2, 3), {})
+    assert r.plan is None and r.reason.startswith("no sequence"), r.reason
