@@ -12,6 +12,8 @@ better guess. ``outcome`` says which case happened.
 """
 from __future__ import annotations
 
+import signal
+import threading
 from typing import NamedTuple
 
 from engine import planner, scene as scene_mod, tasks as tasks_mod
@@ -19,6 +21,37 @@ from engine.errors import V2AError
 from engine.world import World
 
 from .vocab import program_from_tokens
+
+
+TIMEOUT_S = 5.0  # engine calls are ms; longer means the support-cycle loop (see guarded)
+
+
+class Timeout(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise Timeout()
+
+
+def guarded(fn, *args, seconds: float = TIMEOUT_S):
+    """fn(*args), raising Timeout after ``seconds`` (main thread only; elsewhere unguarded).
+
+    Work-around for an engine bug the dataset package also guards against
+    (v2a_sim.dataset.instructions.solve_guarded): a state where a held object is
+    released over an object resting in or on it makes a support cycle, and the
+    engine then loops forever. A wrong program (stack A on an open container A
+    fits in) or a sampled plan can reach such a state.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return fn(*args)
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        return fn(*args)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
 
 
 class Outcome(NamedTuple):
@@ -45,7 +78,9 @@ def run_program(program: list, record: dict, cache: dict) -> Outcome:
     sc, w = _world(record, cache)
     try:
         ex = programs.execute(program, sc)
-        r = planner.solve(w, ex.task, ex.targets, ex.params)
+        r = guarded(planner.solve, w, ex.task, ex.targets, ex.params)
+    except Timeout:
+        return Outcome(["INVALID"], f"planner gave no answer within {TIMEOUT_S} s")
     except (V2AError, KeyError, TypeError, ValueError, IndexError) as exc:
         return Outcome(["INVALID"], f"{type(exc).__name__}: {exc}")
     return Outcome(planner.tokens_for(r), None)

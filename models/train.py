@@ -26,6 +26,7 @@ from engine import checker, scene as scene_mod
 from engine.world import World
 
 from . import data, decode
+from .symbolic import Timeout, guarded
 from .bundle import Bundle
 
 
@@ -38,7 +39,7 @@ class Judge:
 
     def __init__(self):
         self.worlds = {}
-        self.calls, self.seconds = 0, 0.0
+        self.calls, self.seconds, self.timeouts = 0, 0.0, 0
 
     def world(self, rec: dict) -> World:
         key = id(rec)
@@ -52,8 +53,12 @@ class Judge:
         if not q["valid"]:
             ok = plan == ["INVALID"]
         else:
-            ok = plan != ["INVALID"] and checker.check(self.world(item.scene), plan, q["task"],
-                                                       q["targets"], q["params"]).success
+            try:
+                ok = plan != ["INVALID"] and guarded(checker.check, self.world(item.scene), plan, q["task"],
+                                                     q["targets"], q["params"]).success
+            except Timeout:  # the engine's support-cycle loop: judged a failure
+                ok = False
+                self.timeouts += 1
         self.calls += 1
         self.seconds += time.perf_counter() - t0
         return ok

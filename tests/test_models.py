@@ -172,3 +172,12 @@ def test_neuro_symbolic_reads_the_scene_it_is_given(ds):
     other = dict(it.scene, objects=[dict(o, name="no such thing") for o in it.scene["objects"]])
     o = symbolic.outcome(toks, other, {})
     assert o.plan == ["INVALID"] and o.error is not None
+
+
+def test_guarded_stops_a_call_that_never_returns():
+    import time
+    t0 = time.time()
+    with pytest.raises(symbolic.Timeout):
+        symbolic.guarded(time.sleep, 10, seconds=0.2)
+    assert time.time() - t0 < 2
+    assert symbolic.guarded(sum, [1, 2]) == 3
