@@ -65,7 +65,7 @@ def grasp(rig, grip: str) -> dict:
         for k in range(1, 16):  # guarded descent until the cup meets the surface
             if ph.cup_touches(i):
                 break
-            rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2)
+            rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2, tol=None)
         # vacuum regulated to 8x the object's catalogue weight (a full 36 N pull flings light parts)
         ph.set_suction(0.06, on=True, force=max(4.0, 8.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0))
         rig.tick(15, rig.allowed(i))
@@ -174,16 +174,18 @@ def _touch_top(rig, i: int, depth: float) -> list:
     c = ph.obj_pos(i)
     top = c[2] + ph.height[i]
     spot = geo.flat_spot(ph, i, patch=0.012)  # a flat patch of the top (ray cast), not a slot or a rim
-    if spot is not None:
+    if spot is not None and spot[1] > top - 0.02:  # on the top, not a ledge low down
         c = np.array([spot[0][0], spot[0][1], c[2]])
         top = max(spot[1], c[2] + 0.002)
     rig.line([*ph.tcp_pos()[:2], top + 0.03], allowed=rig.allowed(i), step=0.06)
     rig.go([c[0], c[1], top + 0.03], allowed=rig.allowed(i))
     samples, z = [], top + 0.03
     touched = None
-    while z > c[2] + 0.004:
+    for _ in range(35):  # 2 mm steps, at most 4 cm below the expected top
+        if z <= max(c[2] + 0.004, top - 0.04):
+            break
         z -= 0.002
-        rig.go([c[0], c[1], z], speed=0.1, allowed=rig.allowed(i), settle=1)
+        rig.go([c[0], c[1], z], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
         fn, ft = ph.contact_forces(i)
         if fn > 0.3 and touched is None:
             touched = z
@@ -204,7 +206,7 @@ def roughness(rig) -> dict:
     d = _slide_dir(ph, i, p) * 0.015
     ratios = []
     for k in range(1, 9):
-        rig.go(p + d * k / 8, speed=0.05, allowed=rig.allowed(i), settle=1)
+        rig.go(p + d * k / 8, speed=0.05, allowed=rig.allowed(i), settle=1, tol=None)
         fn, ft = ph.contact_forces(i)
         if fn > 0.3:
             ratios.append(ft / fn)
@@ -239,7 +241,7 @@ def elasticity(rig) -> dict:
     back = []
     z0 = ph.tcp_pos()[2]
     for k in range(1, 6):
-        rig.go([*ph.tcp_pos()[:2], z0 + 0.001 * k], speed=0.1, allowed=rig.allowed(i), settle=1)
+        rig.go([*ph.tcp_pos()[:2], z0 + 0.001 * k], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
         back.append((float(ph.tcp_pos()[2]), *ph.contact_forces(i)))
     rig.line([*ph.tcp_pos()[:2], z0 + 0.03], allowed=rig.allowed(i))
     w_in = _work(samples)
@@ -414,12 +416,12 @@ def press_button(rig, _=None) -> dict:
     z = clear
     while z > top + 0.03:  # down to just above the button, stopping on the body
         z = max(z - 0.02, top + 0.03)
-        rig.go([bpos[0], bpos[1], z], speed=0.2, allowed=rig.allowed(i), settle=1)
+        rig.go([bpos[0], bpos[1], z], speed=0.2, allowed=rig.allowed(i), settle=1, tol=None)
         _body_in_the_way(rig, i, bgeom)
     peak, was = 0.0, rig.switch[i]
     while z > top - 0.012:
         z -= 0.002
-        rig.go([bpos[0], bpos[1], z], speed=0.1, allowed=rig.allowed(i), settle=1)
+        rig.go([bpos[0], bpos[1], z], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
         peak = max(peak, ph.button_travel(i))
         if peak < 0.001:
             _body_in_the_way(rig, i, bgeom)

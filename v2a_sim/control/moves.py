@@ -307,7 +307,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
         if along >= STEP - 0.004:
             break
         hand = start + u * min(PUSH_GAP + STEP * k / 8, PUSH_GAP + STEP + 0.02)
-        rig.go([hand[0], hand[1], zp], speed=0.15, allowed=allowed, settle=2)
+        rig.go([hand[0], hand[1], zp], speed=0.15, allowed=allowed, settle=3, tol=None)
         hit = ph.object_touches(i) - {-2} - ride
         if hit:
             raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")

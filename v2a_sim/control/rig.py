@@ -151,7 +151,7 @@ class Rig:
         """Move the tcp to ``pos`` (orientation ``mat``, default: down at the current yaw)."""
         mat = ik_mod.down_mat(self.yaw) if mat is None else mat
         q = self.solve(pos, mat)
-        dist = float(np.linalg.norm(np.asarray(pos) - self.ph.tcp_pos()))
+        dist = float(np.linalg.norm(np.asarray(pos) - self.ik.fk(self.q)[0]))  # from the commanded pose
         dq = float(np.max(np.abs(q - self.q)))
         self.joint_move(q, max(dist / speed, dq / JOINT_SPEED, 0.024), allowed, watch)
         self.tick(settle, allowed, watch)
