@@ -7,7 +7,6 @@ dataset schema from images.
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
@@ -74,7 +73,7 @@ def run_train(args) -> int:
     cfg = config.get(args.config, seed=args.seed, train_limit=args.train_limit,
                      seg_epochs=args.seg_epochs, attr_epochs=args.attr_epochs)
     from v2a_sim.vision import train
-    emit(train.run(args.data, args.out, cfg, progress=sys.stderr.isatty() or True))
+    emit(train.run(args.data, args.out, cfg, progress=True))
     return 0
 
 
