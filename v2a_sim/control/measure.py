@@ -1,0 +1,163 @@
+"""Controllers of the measuring primitives: ``measure::weight|stiffness|roughness|elasticity``.
+
+- weight: held still in the air, |wrist force - empty-hand tare| / g, within 5 % of the simulated mass;
+- stiffness: finger force against finger travel while squeezing (N/mm);
+- roughness: tangential / normal contact force of a short fingertip slide on a flat patch of the top;
+- elasticity: a fingertip press and its release, restitution = sqrt(work returned / work done).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import geometry as geo
+from .hands import CRUSH_N, WEIGHT_TOL, _holding_up, _lowered_empty, shatter
+from .moves import check_held, controller
+from .physics import FINGER_CLOSE, G
+from .rig import PhysFail
+
+
+@controller("measure")
+def measure(rig, prop: str) -> dict:
+    return MEASURES[prop](rig)
+
+
+def weight(rig) -> dict:
+    i = _holding_up(rig)
+    ph = rig.ph
+    rig.tick(40, rig.allowed())
+    fs = []
+    for _ in range(20):
+        rig.tick(1, rig.allowed())
+        fs.append(ph.wrist_force())
+    f = np.mean(fs, axis=0) - rig.tare
+    est, true = float(np.linalg.norm(f)) / G, ph.obj_mass(i)
+    err = abs(est - true) / true
+    check_held(rig, "weighing")
+    rig.measurements[("weight", i)] = est
+    if err > WEIGHT_TOL:
+        raise PhysFail("bad_measurement", f"weight read {est * 1000:.0f} g, true {true * 1000:.0f} g")
+    rig.events.append(("measured", "weight", i))
+    return {"grams": round(est * 1000, 1), "true_grams": round(true * 1000, 1)}
+
+
+def stiffness(rig) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    ph.set_fingers(FINGER_CLOSE, 12.0)
+    xs, fs = [], []
+    for _ in range(50):
+        rig.tick(1, rig.allowed(i))
+        pf = ph.pad_forces(i)
+        if pf[0] > 0.2 and pf[1] > 0.2:
+            xs.append(ph.finger_opening())
+            fs.append(pf[0] + pf[1])
+    ph.set_fingers(0.04)
+    rig.tick(15, rig.allowed(i))
+    if len(xs) < 3:
+        raise PhysFail("not_squeezable", f"the fingers found no two sides of object {i} to squeeze")
+    k = (fs[-1] - fs[0]) / max((xs[0] - xs[-1]) * 1000.0, 1e-3) / 2.0  # N/mm (1 um travel floor)
+    return _record(rig, "stiffness", i, round(float(k), 3), "n_per_mm")
+
+
+def _record(rig, prop, i, value, unit) -> dict:
+    rig.measurements[(prop, i)] = value
+    rig.events.append(("measured", prop, i))
+    return {prop: value, "unit": unit}
+
+
+def _touch_top(rig, i: int, depth: float) -> list:
+    """Closed fingertip down onto the top of object i (at its centre), ``depth`` past first contact."""
+    ph = rig.ph
+    ph.set_fingers(0.0)
+    c = ph.obj_pos(i)
+    top = c[2] + ph.height[i]
+    spot = geo.flat_spot(ph, i, patch=0.012)  # a flat patch of the top (ray cast), not a slot or a rim
+    if spot is not None and spot[1] > top - 0.02:  # on the top, not a ledge low down
+        c = np.array([spot[0][0], spot[0][1], c[2]])
+        top = max(spot[1], c[2] + 0.002)
+    rig.line([*ph.tcp_pos()[:2], top + 0.03], allowed=rig.allowed(i), step=0.06)
+    rig.go([c[0], c[1], top + 0.03], allowed=rig.allowed(i))
+    samples, z = [], top + 0.03
+    touched = None
+    for _ in range(35):  # 2 mm steps, at most 4 cm below the expected top
+        if z <= max(c[2] + 0.004, top - 0.04):
+            break
+        z -= 0.002
+        rig.go([c[0], c[1], z], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
+        fn, ft = ph.contact_forces(i)
+        if fn > 0.3 and touched is None:
+            touched = z
+        if touched is not None:
+            samples.append((float(ph.tcp_pos()[2]), fn, ft))
+            if z < touched - depth:
+                break
+    return samples
+
+
+def roughness(rig) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    samples = _touch_top(rig, i, 0.002)
+    if not samples:
+        raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
+    p = ph.tcp_pos()
+    d = _slide_dir(ph, i, p) * 0.015
+    ratios = []
+    for k in range(1, 9):
+        rig.go(p + d * k / 8, speed=0.05, allowed=rig.allowed(i), settle=1, tol=None)
+        fn, ft = ph.contact_forces(i)
+        if fn > 0.3:
+            ratios.append(ft / fn)
+    rig.line([*ph.tcp_pos()[:2], p[2] + 0.03], allowed=rig.allowed(i))
+    if len(ratios) < 3:
+        raise PhysFail("no_contact", f"the fingertip lost contact with object {i} while sliding")
+    return _record(rig, "roughness", i, round(float(np.median(ratios)), 3), "friction_coefficient")
+
+
+def _slide_dir(ph, i: int, p) -> np.ndarray:
+    """The horizontal direction (of four) along which the top stays under the fingertip longest."""
+    yaw = ph.obj_yaw(i)
+    best, out = -1, np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    for k in range(4):
+        v = np.array([math.cos(yaw + k * math.pi / 2), math.sin(yaw + k * math.pi / 2), 0.0])
+        hits = sum(geo.ray_down(ph, p[:2] + v[:2] * t)[0] == i for t in (0.005, 0.01, 0.015, 0.02))
+        if hits > best:
+            best, out = hits, v
+    return out
+
+
+def elasticity(rig) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    samples = _touch_top(rig, i, 0.003)
+    peak = max((s[1] for s in samples), default=0.0)
+    if not samples:
+        raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
+    if ph.scene.objects[i].aff.fragile and peak > CRUSH_N:
+        shatter(rig, i, f"press force {peak:.0f} N")
+        raise PhysFail("crushed", f"object {i} broke under a {peak:.0f} N press")
+    back = []
+    z0 = ph.tcp_pos()[2]
+    for k in range(1, 6):
+        rig.go([*ph.tcp_pos()[:2], z0 + 0.001 * k], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
+        back.append((float(ph.tcp_pos()[2]), *ph.contact_forces(i)))
+    rig.line([*ph.tcp_pos()[:2], z0 + 0.03], allowed=rig.allowed(i))
+    w_in = _work(samples)
+    w_out = _work(back)
+    e = math.sqrt(min(max(w_out / w_in, 0.0), 1.0)) if w_in > 1e-9 else 0.0
+    return _record(rig, "elasticity", i, round(e, 3), "restitution")
+
+
+def _work(samples) -> float:
+    if len(samples) < 2:
+        return 0.0
+    z = np.array([s[0] for s in samples])
+    f = np.array([s[1] for s in samples])
+    return float(abs(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(z))))
+
+
+MEASURES = {"weight": weight, "stiffness": stiffness, "roughness": roughness, "elasticity": elasticity}
+
+
