@@ -5,7 +5,9 @@ twin is built once, the ground-truth plan rolled out ``--repeat`` times, and
 the same number of bare ``mj_step`` calls timed on the same model and data
 in the same run.  Prints one JSON line: median and p90 wall seconds per
 rollout (model build excluded, reported apart), simulated seconds, and
-``overhead`` = rollout wall / bare-step wall for the same steps.
+``overhead`` = rollout wall / the wall of bare ``mj_step`` replaying the
+rollout's recorded controls open loop on the same model and data (the same
+motion and contacts, without the controllers' Python).
 """
 from __future__ import annotations
 
@@ -19,11 +21,16 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 
-def bare(ph, steps: int) -> float:
+def bare(ph, ctrls) -> float:
+    """Bare mj_step replaying the rollout's recorded controls open loop (same motion, same contacts)."""
     import mujoco
+    from v2a_sim.control.physics import SUBSTEPS
     ph.reset()
+    m, d = ph.model, ph.data
     t0 = time.perf_counter()
-    mujoco.mj_step(ph.model, ph.data, nstep=steps)
+    for c in ctrls:
+        d.ctrl[:] = c
+        mujoco.mj_step(m, d, nstep=SUBSTEPS)
     return time.perf_counter() - t0
 
 
@@ -43,13 +50,16 @@ def main() -> None:
         ph = new(rec)
         builds.append(time.perf_counter() - t0)
         for _ in range(args.repeat):
+            ph.ctrl_log = None
             t0 = time.perf_counter()
             v, _, _ = physical(ph, list(plan), name, tg, p)
             w = time.perf_counter() - t0
-            steps, sim = ph.time_steps, ph.sim_time
             walls.append(w)
-            sims.append(sim)
-            ratios.append(w / bare(ph, steps))
+            sims.append(ph.sim_time)
+            ph.ctrl_log = []
+            physical(ph, list(plan), name, tg, p)  # again, recording the controls for the baseline
+            ctrls, ph.ctrl_log = ph.ctrl_log, None
+            ratios.append(w / bare(ph, ctrls))
             ok += bool(v.success)
     walls.sort()
     print(json.dumps({

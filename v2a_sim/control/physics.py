@@ -49,6 +49,7 @@ class Physics:
         tune(m)
         self.data = mujoco.MjData(m)
         self.scratch = mujoco.MjData(m)  # for mj_setConst after a mass change
+        self.ctrl_log = None  # a list to record each tick's controls (benchmarks replay them)
         self.n = len(twin.objects)
         self._ids(m)
         self.reset()
@@ -84,6 +85,7 @@ class Physics:
             owner[np.isin(m.geom_bodyid, np.nonzero(m.body_rootid == root)[0])] = k
         self.owner = owner
         self.free_qadr = [m.jnt_qposadr[jid(f"{o.body}_free")] for o in self.twin.objects]
+        self.free_dadr = [int(m.jnt_dofadr[jid(f"{o.body}_free")]) for o in self.twin.objects]
         self.lid_qadr = [m.jnt_qposadr[jid(o.lid_hinge)] if o.lid_hinge else -1 for o in self.twin.objects]
         self.button_qadr = [m.jnt_qposadr[jid(o.button_slide)] if o.button_slide else -1
                             for o in self.twin.objects]
@@ -115,6 +117,8 @@ class Physics:
         recomputed once per tick and held over the tick's substeps.
         """
         for _ in range(ticks):
+            if self.ctrl_log is not None:
+                self.ctrl_log.append(self.data.ctrl.copy())
             if self.suction_on:
                 vacuum.apply(self.model, self.data, True, self.suction_force)
             mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
@@ -130,7 +134,8 @@ class Physics:
         return float(self.data.time)
 
     def finite(self) -> bool:
-        return bool(np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel)))
+        """Velocities finite (a diverging step shows there first; cheaper than checking qpos too)."""
+        return bool(np.isfinite(self.data.qvel).all())
 
     # ------------------------------------------------------------ arm
     def arm_q(self) -> np.ndarray:
@@ -201,7 +206,7 @@ class Physics:
         return float(self.model.body_subtreemass[self.body_of[i]])
 
     def obj_vel(self, i: int) -> np.ndarray:
-        a = self.model.jnt_dofadr[self.model.body_jntadr[self.body_of[i]]]
+        a = self.free_dadr[i]
         return self.data.qvel[a:a + 3].copy()
 
     def obj_speed(self, i: int) -> float:
@@ -234,8 +239,10 @@ class Physics:
         """Objects any arm geom is in contact with."""
         g1, g2 = self.contacts()
         a1, a2 = self.arm_geom[g1], self.arm_geom[g2]
+        if not (a1.any() or a2.any()):
+            return set()
         hit = np.concatenate([self.owner[g2[a1]], self.owner[g1[a2]]])
-        return set(int(k) for k in hit if k >= 0)
+        return set(np.unique(hit[hit >= 0]).tolist())
 
     def object_touches(self, i: int) -> set:
         """Other objects that object i's geoms touch (-2 for the table)."""

@@ -97,9 +97,13 @@ class Rig:
 
     def _impacts(self) -> None:
         """A fragile object that stops faster than IMPACT_MPS in one tick has hit something: it breaks."""
+        if not self.fragile:
+            return
         from .hands import IMPACT_MPS, shatter
+        qvel = self.ph.data.qvel
         for i in self.fragile:
-            v = self.ph.obj_vel(i)
+            a = self.ph.free_dadr[i]
+            v = qvel[a:a + 3].copy()
             dv = float(np.linalg.norm(v - self._vel[i]))
             if dv > IMPACT_MPS and i != self.held:
                 shatter(self, i, f"velocity change {dv:.1f} m/s in one tick")
