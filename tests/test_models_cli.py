@@ -58,3 +58,14 @@ def test_bad_input_exits_2(ds, tmp_path, capsys):
     assert rc == 2 and err.count("\n") == 1
     rc, _, err = _run(capsys, "train", "--model", "mam", "--data", tmp_path / "nodata", "--out", tmp_path / "m.pt")
     assert rc == 2 and err.count("\n") == 1
+
+
+def test_merge_keeps_scenes_and_ids_apart(ds, tmp_path):
+    from models import data, merge
+    other = fixture.write(tmp_path / "b", seed=5, scenes_per_split=6)
+    meta = merge.merge(tmp_path / "m", [ds, other])
+    items = data.load(tmp_path / "m", "test")
+    a, b = data.load(ds, "test"), data.load(other, "test")
+    assert meta["counts"]["test"]["instructions"] == len(items) == len(a) + len(b)
+    assert len({it.q["id"] for it in items}) == len(items)
+    assert [it.scene["objects"] for it in items] == [it.scene["objects"] for it in a + b]
