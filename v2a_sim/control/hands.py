@@ -53,10 +53,22 @@ def shatter(rig, i: int, why: str) -> None:
 
 
 # ---------------------------------------------------------------- grasp / release
+def _reapproach(rig, i: int) -> None:
+    """After a push the hand stands behind the object, fingers closed: come back over it and lower again."""
+    from .moves import lower_at
+    ph = rig.ph
+    p = ph.tcp_pos()
+    c = ph.obj_pos(i)
+    rig.line([p[0], p[1], max(p[2], c[2] + ph.height[i] + 0.04)], allowed=rig.allowed(i), step=0.05)
+    lower_at(rig, i, frozenset())
+
+
 @controller("grasp")
 def grasp(rig, grip: str) -> dict:
     i = _lowered_empty(rig)
     ph = rig.ph
+    if np.linalg.norm(ph.tcp_pos()[:2] - ph.obj_pos(i)[:2]) > 0.03 + (0.06 if rig.rim else 0.0):
+        _reapproach(rig, i)
     rig.grip = grip
     if grip == "attach":
         ph.set_suction(0.06, on=False)

@@ -300,7 +300,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     yaw = _push_yaw(ph, i, start, u, ride)
     rig.turn(yaw, allowed=allowed)
     rig.line([start[0], start[1], zt], allowed=allowed, step=0.06)
-    zp = max(0.012, min(h / 2.0, 0.035))
+    zp = max(0.0105, min(h / 2.0, 0.035))  # thin parts: fingertips 0.5 mm above the table
     rig.line([start[0], start[1], zp], allowed=allowed, step=0.06)
     for k in range(1, 13):  # closed loop: push until the object has gone one step
         along = float((ph.obj_pos(i)[:2] - c0[:2]) @ u)
