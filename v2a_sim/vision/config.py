@@ -34,8 +34,9 @@ class Config:
 
 
 CONFIGS = {
-    # <= 15 min on the 2-core machine with ~300 train scenes at 240x160 (the run reported).
-    "short": Config(seg_epochs=8, attr_epochs=8, train_limit=300),
+    # <= 15 min on the shared 2-core machine: 600 train scenes at 240x160 (the run reported,
+    # 10 min 21 s; 300 scenes x 8 + 8 epochs took 11 min 44 s and scored 5 points lower).
+    "short": Config(seg_epochs=5, attr_epochs=6, train_limit=600),
     # <= 60 min on the 2-core machine: ~600 train scenes at 240x160.
     "small": Config(seg_epochs=15, attr_epochs=20, train_limit=600),
     # The full configuration: the original ResNet-34 width, 480x320 renders, all train scenes.
