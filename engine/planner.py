@@ -76,7 +76,7 @@ def _actions(w: World, s, t, targets, params) -> list:
     ops = t.ops
     dirs = (params["direction"],) if "direction" in params else DIRS
     moves = [("move_down", None)] if not s.down else (
-        [("move_dir", d) for d in dirs] if "move_dir" in ops and s.held == NONE else [])
+        [("move_dir", d) for d in dirs] if t.pushes and s.held == NONE else [])
     last = max(s.avoid) if s.avoid else -1
     avoids = [("avoid", k) for k in sorted(avoid_needs(w, s)) if k > last]
     if s.avoid:

@@ -28,15 +28,16 @@ class Task:
     ops: frozenset  # primitives the planner may use beside BASE_OPS
     measure: str = ""  # the one property a measuring task may measure
     visit: tuple = (0, 1)  # which targets the arm may travel to in a search
+    pushes: bool = False  # whether a search may push (move::<dir> with the arm down)
 
 
 TASKS: dict = {}
 
 
-def task(id, name, arity=1, params=(), ops=(), measure="", visit=(0, 1)):
+def task(id, name, arity=1, params=(), ops=(), measure="", visit=(0, 1), pushes=False):
     def deco(done, impossible):
         TASKS[name] = Task(id, name, arity, tuple(params), done, impossible,
-                           BASE_OPS | frozenset(ops), measure, tuple(visit[:arity]))
+                           BASE_OPS | frozenset(ops), measure, tuple(visit[:arity]), pushes)
         return TASKS[name]
     return deco
 
@@ -169,9 +170,9 @@ task(14, "pick_up_move_dir", params=["direction"], ops=["grasp", "move_dir"])(
     (lambda w, s, t, p: held_up(s, t[0]) and _near(s.xy, _shifted(w, t[0], p["direction"]))), _LIFT)
 task(15, "pick_up_move_over", arity=2, ops=["grasp"])(
     (lambda w, s, t, p: held_up(s, t[0]) and s.arm == t[1]), _LIFT)
-task(16, "push_dir", params=["direction"], ops=["move_dir"])(
+task(16, "push_dir", params=["direction"], ops=["move_dir"], pushes=True)(
     (lambda w, s, t, p: _slid(s, t[0]) and _near(s.pos[t[0]], _shifted(w, t[0], p["direction"]))), _NEVER)
-task(17, "push_towards", arity=2, ops=["move_dir"], visit=(0,))(
+task(17, "push_towards", arity=2, ops=["move_dir"], visit=(0,), pushes=True)(
     (lambda w, s, t, p: _slid(s, t[0]) and s.pos[t[1]] == w.initial.pos[t[1]]
      and math.dist(s.pos[t[0]], s.pos[t[1]]) < math.dist(w.initial.pos[t[0]], w.initial.pos[t[1]]) - 1e-6),
     _NEVER)
