@@ -2,30 +2,19 @@
 
 A deliberately small sampler: the dataset generator (v2a_sim.dataset) has
 the full one; this one only needs valid, non-overlapping scenes with some
-close neighbours, fast and seeded.
+close neighbours (``tight``), fast and seeded. Object variants come from the
+twin's sampler, which imports nothing heavy.
 """
 from __future__ import annotations
 
 import math
 import random
 
+from v2a_sim.sim.sampler import variant_object  # noqa: F401  (re-exported for the tests)
+
 from engine import catalogue, geometry
 
 X, Y = (0.28, 0.68), (-0.32, 0.32)
-
-
-def variant_object(rng: random.Random, key: str, cat=None) -> dict:
-    cat = cat or catalogue.load()
-    inst = cat.instances[key]
-    v = rng.choice(inst["variants"])
-    colour = rng.choice(sorted(cat.palette)) if v["colour"] == "palette" else v["colour"]
-    scale = cat.scale(v["scale"])
-    return {"file": key, "name": inst["name"], "shape": inst["shape"], "size": v["size"],
-            "material": v["material"], "colour": colour, "scale_factor": scale,
-            "bbox": [round(e * scale, 5) for e in inst["extents"]], "weight_gt": inst["weight_g"],
-            "weight": inst["weight_class"], "movability": inst["movability"],
-            "stackable": inst["stackable"], "stack_base": inst["stack_base"],
-            "pickupable": inst["pickupable"]}
 
 
 def random_scene(rng: random.Random, n: int | None = None, keys=None, tight: bool = False) -> dict:
@@ -35,7 +24,7 @@ def random_scene(rng: random.Random, n: int | None = None, keys=None, tight: boo
     n = n or rng.randint(3, 6)
     objs, polys = [], []
     while len(objs) < n:
-        o = variant_object(rng, rng.choice(keys), cat)
+        o = variant_object(rng, rng.choice(keys))
         for _ in range(200):
             x, y = rng.uniform(*X), rng.uniform(*Y)
             yaw = rng.uniform(-math.pi, math.pi)
