@@ -19,6 +19,27 @@ def rect(x: float, y: float, yaw: float, ex: float, ey: float) -> Poly:
                  for px, py in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)))
 
 
+def frame(x: float, y: float, yaw: float, ex: float, ey: float) -> tuple:
+    """A rectangle as (cx, cy, cos, sin, half x, half y), for point distances."""
+    return (x, y, math.cos(yaw), math.sin(yaw), ex / 2.0, ey / 2.0)
+
+
+def rect_gap(fa: tuple, a: Poly, fb: tuple, b: Poly) -> float:
+    """gap() of two rectangles, exact and cheaper: the closest pair of two disjoint
+    convex polygons always has a vertex at one end."""
+    if not _separated(a, b):
+        return -1.0
+    return min(min(_point_rect(p, fb) for p in a), min(_point_rect(p, fa) for p in b))
+
+
+def _point_rect(p, f) -> float:
+    cx, cy, c, s, hx, hy = f
+    dx, dy = p[0] - cx, p[1] - cy
+    lx = abs(c * dx + s * dy) - hx
+    ly = abs(c * dy - s * dx) - hy
+    return math.hypot(lx if lx > 0.0 else 0.0, ly if ly > 0.0 else 0.0)
+
+
 def hull(points) -> Poly:
     """Convex hull, counter-clockwise (Andrew's monotone chain)."""
     pts = sorted(set(points))

@@ -80,14 +80,14 @@ def _require_avoided(s: State, close, what: str) -> None:
         raise Fail("not_avoided", f"{what} passes close to object(s) {missing}; add {toks} first")
 
 
-def _close_to(w: World, s: State, key, poly, skip: frozenset) -> tuple:
+def _close_to(w: World, s: State, key, poly, skip: frozenset, frame=None) -> tuple:
     """(overlapping, close) objects around a footprint, ignoring ``skip``."""
     over, close = [], []
     d = geo.disc(poly)
     for j in range(w.n):
         if j in skip:
             continue
-        g = w.gap(key, poly, d, j, s)
+        g = w.gap(key, poly, d, j, s, frame)
         if g < 0.0:
             over.append(j)
         elif g < w.clearance:
@@ -209,16 +209,19 @@ def _lowering(w: World, s: State) -> tuple:
         if c >= 0:
             raise Fail("lid_closed", f"object {target} is inside object {c}, whose lid is closed")
         skip = group(s, target) | _held_group(s)
-        key = ("at", target, s.pos[target], s.yaw[target])
-        _, close = _close_to(w, s, key, w.poly(target, s.pos[target], s.yaw[target]), skip)
+        xy, yaw = s.pos[target], s.yaw[target]
+        _, close = _close_to(w, s, ("at", target, xy, yaw), w.poly(target, xy, yaw), skip,
+                             w.frame(target, xy, yaw))
         return close, f"lowering at object {target}"
     if s.arm == HOME:
         raise Fail("no_object", "the arm is at home; move over an object first")
     if s.held != NONE:
-        key, poly = ("pt", s.held, s.xy, s.yaw[s.held]), w.poly(s.held, s.xy, s.yaw[s.held])
+        h, yaw = s.held, s.yaw[s.held]
+        key, poly, frame = ("pt", h, s.xy, yaw), w.poly(h, s.xy, yaw), w.frame(h, s.xy, yaw)
     else:
         key, poly = ("pt", -1, s.xy), geo.rect(s.xy[0], s.xy[1], 0.0, w.opening, w.opening)
-    over, close = _close_to(w, s, key, poly, _held_group(s))
+        frame = geo.frame(s.xy[0], s.xy[1], 0.0, w.opening, w.opening)
+    over, close = _close_to(w, s, key, poly, _held_group(s), frame)
     if over:
         raise Fail("blocked", f"lowering here lands on object(s) {sorted(over)}")
     return close, "lowering here"
@@ -267,7 +270,8 @@ def release(w: World, s: State, _=None) -> State:
         rel = _placement(w, s, h, j, dropped=not s.down)
         return _land(w, s, h, j, s.facts | {(rel, h, j)}, arm=j)
     if not s.down:
-        over, _ = _close_to(w, s, ("pt", h, s.xy, s.yaw[h]), w.poly(h, s.xy, s.yaw[h]), _held_group(s))
+        over, _ = _close_to(w, s, ("pt", h, s.xy, s.yaw[h]), w.poly(h, s.xy, s.yaw[h]), _held_group(s),
+                            w.frame(h, s.xy, s.yaw[h]))
         if over:
             raise Fail("blocked", f"object {h} would fall onto object(s) {sorted(over)}")
     return _land(w, s, h, -1, s.facts, arm=h)

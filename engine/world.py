@@ -64,6 +64,10 @@ class World:
             p = self._poly[key] = geo.rect(xy[0], xy[1], yaw, ex, ey)
         return p
 
+    def frame(self, i: int, xy, yaw) -> tuple:
+        ex, ey, _ = self.ext[i]
+        return geo.frame(xy[0], xy[1], yaw, ex, ey)
+
     def swept(self, i: int, xy, yaw, dx: float, dy: float) -> tuple:
         key = ("sweep", i, xy, yaw, dx, dy)
         p = self._poly.get(key)
@@ -71,8 +75,9 @@ class World:
             p = self._poly[key] = geo.sweep(self.poly(i, xy, yaw), dx, dy)
         return p
 
-    def gap(self, a_key, a_poly, a_disc, j: int, s: State) -> float:
-        """Footprint gap to object j: exact below the clearance, else a lower bound."""
+    def gap(self, a_key, a_poly, a_disc, j: int, s: State, a_frame=None) -> float:
+        """Footprint gap to object j: exact below the clearance, else a lower bound.
+        ``a_frame`` (geometry.frame) marks a rectangle, for the cheaper exact distance."""
         key = (a_key, j, s.pos[j], s.yaw[j])
         g = self._gap.get(key)
         if g is None:
@@ -82,7 +87,8 @@ class World:
                 b = self.poly(j, s.pos[j], s.yaw[j])
                 g = geo.box_gap(a_poly, b)
                 if g < self.clearance:
-                    g = geo.gap(a_poly, b)
+                    g = (geo.rect_gap(a_frame, a_poly, self.frame(j, s.pos[j], s.yaw[j]), b)
+                         if a_frame else geo.gap(a_poly, b))
             self._gap[key] = g
         return g
 

@@ -1,0 +1,35 @@
+"""Footprint geometry: the fast rectangle gap equals the general polygon gap."""
+import math
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from engine import geometry as geo
+
+coord = st.floats(-0.5, 0.5, allow_nan=False)
+size = st.floats(0.005, 0.4, allow_nan=False)
+yaw = st.floats(-math.pi, math.pi, allow_nan=False)
+
+
+@settings(max_examples=2000, deadline=None)
+@given(coord, coord, yaw, size, size, coord, coord, yaw, size, size)
+def test_rect_gap_equals_polygon_gap(x1, y1, t1, a1, b1, x2, y2, t2, a2, b2):
+    pa, pb = geo.rect(x1, y1, t1, a1, b1), geo.rect(x2, y2, t2, a2, b2)
+    fa, fb = geo.frame(x1, y1, t1, a1, b1), geo.frame(x2, y2, t2, a2, b2)
+    g, r = geo.gap(pa, pb), geo.rect_gap(fa, pa, fb, pb)
+    assert (g < 0) == (r < 0)
+    assert abs(g - r) < 1e-9
+
+
+def test_gap_examples():
+    a = geo.rect(0, 0, 0, 0.2, 0.2)
+    assert abs(geo.gap(a, geo.rect(0.3, 0, 0, 0.2, 0.2)) - 0.1) < 1e-12
+    assert abs(geo.gap(a, geo.rect(0.3, 0.3, 0, 0.2, 0.2)) - math.hypot(0.1, 0.1)) < 1e-12
+    assert geo.gap(a, geo.rect(0.05, 0, 0.3, 0.2, 0.2)) < 0
+    cross = geo.rect(0, 0, 0, 0.4, 0.02)
+    assert geo.gap(cross, geo.rect(0, 0, math.pi / 2, 0.4, 0.02)) < 0  # no corner inside the other
+
+
+def test_box_gap_is_a_lower_bound():
+    a, b = geo.rect(0, 0, 0.4, 0.3, 0.05), geo.rect(0.25, 0.2, -0.7, 0.2, 0.05)
+    assert geo.box_gap(a, b) <= geo.gap(a, b) + 1e-12
