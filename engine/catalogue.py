@@ -63,6 +63,24 @@ class Catalogue:
     def scale(self, label: str) -> float:
         return self.constants["scale_large" if label == "large" else "scale_small"]
 
+    def attribute_values(self, name_field: str = "name") -> dict:
+        """attribute -> sorted tuple of every value an instance variant can show.
+
+        ``name_field`` picks what names an object: the display ``name`` or the
+        ``category`` key. Colour ``palette`` stands for the palette's colours.
+        """
+        vals = {a: set() for a in ("name", "shape", "size", "material", "colour", "weight", "movability")}
+        for inst in self.instances.values():
+            vals["name"].add(inst[name_field])
+            vals["shape"].add(inst["shape"])
+            vals["movability"].add(inst["movability"])
+            vals["weight"].add(inst["weight_class"])
+            for v in inst["variants"]:
+                vals["material"].add(v["material"])
+                vals["size"].add(v["size"])
+                vals["colour"].update(self.palette if v["colour"] == "palette" else [v["colour"]])
+        return {a: tuple(sorted(v)) for a, v in vals.items()}
+
 
 @lru_cache(maxsize=None)
 def load(path: str | None = None) -> Catalogue:

@@ -24,18 +24,8 @@ X0, X1, Y0, Y1 = 0.20, 0.75, -0.40, 0.40  # the workspace (catalogue constants)
 
 def catalogue_values() -> dict:
     """attribute -> sorted list of values the catalogue can produce."""
-    cat = cat_mod.load()
-    vals = {a: set() for a in CATEGORICAL}
-    for inst in cat.instances.values():
-        vals["name"].add(inst["name"])
-        vals["shape"].add(inst["shape"])
-        vals["movability"].add(inst["movability"])
-        vals["weight"].add(inst["weight_class"])
-        for v in inst["variants"]:
-            vals["material"].add(v["material"])
-            vals["size"].add(v["size"])
-            vals["colour"].update(sorted(cat.palette) if v["colour"] == "palette" else [v["colour"]])
-    return {a: sorted(v) for a, v in vals.items()}
+    vals = cat_mod.load().attribute_values("name")
+    return {a: list(vals[a]) for a in CATEGORICAL}
 
 
 class Featurizer:

@@ -27,18 +27,8 @@ class Vocab(NamedTuple):
 @lru_cache(maxsize=1)
 def vocab() -> Vocab:
     from engine import catalogue
-    cat = catalogue.load()
-    sets = {a: set() for a in ATTRS}
-    for inst in cat.instances.values():
-        sets["name"].add(inst["category"])
-        sets["weight"].add(inst["weight_class"])
-        sets["movability"].add(inst["movability"])
-        sets["shape"].add(inst["shape"])
-        for v in inst["variants"]:
-            sets["size"].add(v["size"])
-            sets["material"].add(v["material"])
-            sets["colour"].update(cat.palette if v["colour"] == "palette" else [v["colour"]])
-    return Vocab({a: tuple(sorted(s)) for a, s in sets.items()})
+    vals = catalogue.load().attribute_values("category")
+    return Vocab({a: vals[a] for a in ATTRS})
 
 
 def object_labels(scene_obj) -> dict:
