@@ -80,12 +80,7 @@ class PlanSpace:
         return [self.stoi[t] for t in plan] + [EOS]
 
     def decode(self, ids) -> list:
-        out = []
-        for i in ids:
-            if i == EOS:
-                break
-            out.append(self.itos[i])
-        return out
+        return _until_eos(self.itos, ids)
 
 
 # ---------------------------------------------------------------- programs
@@ -145,9 +140,14 @@ class TokenVocab:
         return [self.stoi.get(t, UNK) for t in toks] + [EOS]
 
     def decode(self, ids) -> list:
-        out = []
-        for i in ids:
-            if i == EOS:
-                break
-            out.append(self.itos[i])
-        return out
+        return _until_eos(self.itos, ids)
+
+
+def _until_eos(itos, ids) -> list:
+    """Ids to their strings, stopping before the first <eos>."""
+    out = []
+    for i in ids:
+        if i == EOS:
+            break
+        out.append(itos[i])
+    return out
