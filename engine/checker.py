@@ -85,6 +85,7 @@ def _walk(w: World, toks, ops) -> tuple:
             try:
                 e = (PRIMITIVES[op](w, s, arg), {}, None)
             except Fail as f:
+                f.__traceback__ = None  # a kept traceback holds frames: a reference cycle per failure
                 e = (s, None, f)
             if w.trie_size < TRIE_LIMIT:
                 node[tok] = e

@@ -190,12 +190,12 @@ def lowering(w: World, s: State) -> tuple:
     hit = w.memo.get(key)
     if hit is None:
         try:
-            hit = w.memo[key] = _lowering(w, s)
-        except Fail as f:
-            hit = w.memo[key] = f
-    if isinstance(hit, Fail):
-        raise hit
-    return hit
+            hit = w.memo[key] = (True,) + _lowering(w, s)
+        except Fail as f:  # kept as (code, message): a kept exception would keep its
+            hit = w.memo[key] = (False, f.code, f.message)  # traceback's frames, a cycle
+    if not hit[0]:
+        raise Fail(hit[1], hit[2])
+    return hit[1:]
 
 
 def _lowering(w: World, s: State) -> tuple:
