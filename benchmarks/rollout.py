@@ -6,8 +6,11 @@ the same number of bare ``mj_step`` calls timed on the same model and data
 in the same run.  Prints one JSON line: median and p90 wall seconds per
 rollout (model build excluded, reported apart), simulated seconds, and
 ``overhead`` = rollout wall / the wall of bare ``mj_step`` replaying the
-rollout's recorded controls open loop on the same model and data (the same
-motion and contacts, without the controllers' Python).
+rollout's recorded inputs (controls, suction wrenches, grip force limits and
+fills) open loop on the same model and data: the same motion and contacts
+without the controllers' Python.  ``replay_max_dev`` is the largest
+difference of the final qpos/qvel between a rollout and its replay (0 when
+the replay is faithful).
 """
 from __future__ import annotations
 
@@ -21,29 +24,45 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 
-def bare(ph, ctrls) -> float:
-    """Bare mj_step replaying the rollout's recorded controls open loop (same motion, same contacts)."""
+def bare(ph, log) -> float:
+    """Bare mj_step replaying a rollout's recorded inputs open loop: the same motion and contacts.
+
+    Each logged tick is (ctrl, xfrc_applied or None, model edits or None), see
+    ``Physics._record``: the controls, the suction wrenches and the run-time
+    model edits (grip force limits, liquid fills) the controllers made, so the
+    replay follows the rollout's trajectory (``replay_max_dev`` checks it).
+    Applying a model edit (and its ``mj_setConst``) is not timed: it is not ``mj_step``.
+    """
     import mujoco
     from v2a_sim.control.physics import SUBSTEPS
     ph.reset()
     m, d = ph.model, ph.data
+    wall, pulled = 0.0, False
     t0 = time.perf_counter()
-    for c in ctrls:
+    for c, x, e in log:
+        if e is not None:
+            wall += time.perf_counter() - t0
+            ph.apply_edits(e)
+            t0 = time.perf_counter()
         d.ctrl[:] = c
+        if x is not None or pulled:
+            d.xfrc_applied[:] = 0.0 if x is None else x
+            pulled = x is not None
         mujoco.mj_step(m, d, nstep=SUBSTEPS)
-    return time.perf_counter() - t0
+    return wall + time.perf_counter() - t0
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
+    import numpy as np
     import control_cases as cc
     from engine import tasks
     from v2a_sim.control.physics import new
     from v2a_sim.control.rollout import physical
     names = [t for t in sorted(tasks.TASKS, key=lambda n: tasks.TASKS[n].id) if t not in cc.UNSUPPORTED]
-    walls, sims, ratios, builds, ok = [], [], [], [], 0
+    walls, sims, ratios, builds, ok, dev = [], [], [], [], 0, 0.0
     for name in names:
         rec, tg, p, plan = cc.case(name)
         t0 = time.perf_counter()
@@ -57,16 +76,19 @@ def main() -> None:
             walls.append(w)
             sims.append(ph.sim_time)
             ph.ctrl_log = []
-            physical(ph, list(plan), name, tg, p)  # again, recording the controls for the baseline
-            ctrls, ph.ctrl_log = ph.ctrl_log, None
-            ratios.append(w / bare(ph, ctrls))
+            physical(ph, list(plan), name, tg, p)  # again, recording the inputs for the baseline
+            log, ph.ctrl_log = ph.ctrl_log, None
+            end = ph.snapshot()
+            ratios.append(w / bare(ph, log))
+            dev = max(dev, float(np.abs(ph.snapshot() - end).max()))
             ok += bool(v.success)
     walls.sort()
     print(json.dumps({
         "rollouts": len(walls), "tasks": len(names), "physical_success": ok,
         "median_wall_s": round(statistics.median(walls), 4), "p90_wall_s": round(walls[int(0.9 * (len(walls) - 1))], 4),
         "median_sim_s": round(statistics.median(sims), 3), "median_build_s": round(statistics.median(builds), 3),
-        "overhead_vs_mj_step": round(statistics.median(ratios), 3), "target_median_wall_s": 0.5,
+        "overhead_vs_mj_step": round(statistics.median(ratios), 3),
+        "replay_max_dev": float(f"{dev:.3g}"), "target_median_wall_s": 0.5,
         "target_overhead": 1.3}))
 
 

@@ -90,6 +90,8 @@ class Physics:
         self.button_qadr = [m.jnt_qposadr[jid(o.button_slide)] if o.button_slide else -1
                             for o in self.twin.objects]
         self.liquid_body = [m.body(o.liquid).id if o.liquid else -1 for o in self.twin.objects]
+        self._lq_body = [m.body(o.liquid).id for o in self.twin.objects if o.liquid]
+        self._lq_geom = [m.geom(o.liquid).id for o in self.twin.objects if o.liquid]
         self.table_geom = m.geom("table_top_collision").id
         self.height = [float(o.bbox[2]) for o in self.scene.objects]
 
@@ -108,6 +110,7 @@ class Physics:
         self.suction_on, self.suction_force = False, suction.SUCTION_N
         mujoco.mj_forward(m, d)
         self.time_steps = 0
+        self._last_edits = None  # what the replay log saw last (see _record)
 
     # ------------------------------------------------------------ stepping
     def step(self, ticks: int = 1) -> bool:
@@ -117,13 +120,39 @@ class Physics:
         recomputed once per tick and held over the tick's substeps.
         """
         for _ in range(ticks):
-            if self.ctrl_log is not None:
-                self.ctrl_log.append(self.data.ctrl.copy())
             if self.suction_on:
                 vacuum.apply(self.model, self.data, True, self.suction_force)
+            if self.ctrl_log is not None:
+                self._record()
             mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
         self.time_steps += SUBSTEPS * ticks
         return bool(np.isfinite(self.data.qpos[self.arm_qadr[0]]))
+
+    def edits(self) -> tuple:
+        """Copies of the model fields the controllers change at run time (grip force, arm gains, liquids)."""
+        m, lb, lg = self.model, self._lq_body, self._lq_geom
+        return (m.actuator_forcerange.copy(), m.actuator_gainprm.copy(), m.actuator_biasprm.copy(),
+                m.body_mass[lb].copy(), m.body_ipos[lb].copy(), m.body_inertia[lb].copy(),
+                m.geom_size[lg].copy(), m.geom_pos[lg].copy())
+
+    def apply_edits(self, e) -> None:
+        """Put back model fields saved by :meth:`edits` (and recompute the derived constants)."""
+        m, lb, lg = self.model, self._lq_body, self._lq_geom
+        m.actuator_forcerange[:], m.actuator_gainprm[:], m.actuator_biasprm[:] = e[0], e[1], e[2]
+        m.body_mass[lb], m.body_ipos[lb], m.body_inertia[lb], m.geom_size[lg], m.geom_pos[lg] = e[3:]
+        mujoco.mj_setConst(m, self.scratch)
+
+    def _record(self) -> None:
+        """Log this tick's inputs for an open-loop replay: (ctrl, xfrc_applied or None, model edits or None).
+
+        Only called while ``ctrl_log`` is a list (benchmarks); edits are logged when they change.
+        """
+        e = self.edits()
+        last = self._last_edits
+        changed = last is None or any(not np.array_equal(a, b) for a, b in zip(e, last))
+        self._last_edits = e
+        x = self.data.xfrc_applied
+        self.ctrl_log.append((self.data.ctrl.copy(), x.copy() if x.any() else None, e if changed else None))
 
     @property
     def dt_tick(self) -> float:
