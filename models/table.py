@@ -8,7 +8,8 @@ For each model and split it writes ``<preds-dir>/<ckpt stem>.<split>.jsonl``
 (the very code behind ``v2a evaluate``) and prints a Markdown table of SR,
 VSR, ISR, HSR (percent), E and A_acc (percent), plus one JSON line per row on
 stderr. ``--scenes-dir`` gives inferred scenes (``DIR/<split>/scenes.jsonl``)
-for the models to read; the engine always judges on the ground truth.
+for the models to read (object tokens mapped back through ``gt_index``,
+``models.inferred``); the engine always judges on the ground truth.
 """
 from __future__ import annotations
 
@@ -21,16 +22,12 @@ from pathlib import Path
 def row(b, data_dir, split: str, out: Path, scenes_dir=None) -> dict:
     from v2a_sim.evaluation import data as ev_data, metrics
 
-    from . import data
-    scenes = None
-    if scenes_dir:
-        recs = ev_data.read_jsonl(Path(scenes_dir) / split / "scenes.jsonl", "scenes")
-        scenes = {r.get("index", k): r for k, r in enumerate(recs)}
-    items = data.load(data_dir, split, scenes_from=scenes)
-    plans = b.predict(items)
+    from . import inferred
+    path = Path(scenes_dir) / split / "scenes.jsonl" if scenes_dir else None
+    items, plans, phantoms = inferred.predict_split(b, data_dir, split, path)
     ev_data.write_predictions(out, ((it.q["id"], p) for it, p in zip(items, plans)))
     r = metrics.evaluate(ev_data.load_split(data_dir, split), ev_data.load_predictions(out))
-    return {k: r[k] for k in ("SR", "VSR", "ISR", "HSR", "E_score", "A_acc", "n")}
+    return {**{k: r[k] for k in ("SR", "VSR", "ISR", "HSR", "E_score", "A_acc", "n")}, "phantom_plans": phantoms}
 
 
 def _pct(v) -> str:

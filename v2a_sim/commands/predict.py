@@ -14,25 +14,22 @@ def register(sub) -> None:
     p.add_argument("--split", required=True, metavar="S", help="train, val, test or benchmark")
     p.add_argument("--out", required=True, metavar="FILE", help='JSONL of {"id": ..., "plan": [...]}')
     p.add_argument("--scenes", metavar="FILE",
-                   help="scenes.jsonl the model reads instead of the split's own (e.g. inferred attributes)")
+                   help="scenes.jsonl the model reads instead of the split's own (e.g. `v2a vision infer`); "
+                        "object tokens are mapped back through each object's gt_index")
     p.add_argument("--threads", type=int, default=1, metavar="T")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     import torch
-    from models import bundle, data
+    from models import bundle, inferred
     from v2a_sim.evaluation import data as ev_data
     torch.set_num_threads(max(1, min(2, args.threads)))
     b = bundle.load(args.model)
-    scenes = None
-    if args.scenes:
-        recs = ev_data.read_jsonl(args.scenes, "scenes")
-        scenes = {r.get("index", k): r for k, r in enumerate(recs)}
-    items = data.load(args.data, args.split, scenes_from=scenes)
-    plans = b.predict(items)
+    items, plans, phantoms = inferred.predict_split(b, args.data, args.split, args.scenes)
     n = ev_data.write_predictions(args.out, ((it.q["id"], p) for it, p in zip(items, plans)))
     print(f"wrote {n} predictions to {args.out}", file=sys.stderr)
     emit({"predictions": str(args.out), "count": n, "model": b.kind,
-          "invalid_share": round(sum(p == ["INVALID"] for p in plans) / max(1, n), 4)})
+          "invalid_share": round(sum(p == ["INVALID"] for p in plans) / max(1, n), 4),
+          **({"scenes": str(args.scenes), "phantom_plans": phantoms} if args.scenes else {})})
     return 0
