@@ -132,9 +132,10 @@ def grasp_height(ph, j: int) -> float:
 
 
 def rim_grip(ph, j: int) -> bool:
-    """A lidless container too wide to straddle, gripped by fingers: take it by its rim."""
+    """A lidless portable container too wide to straddle, gripped by fingers: take it by its rim
+    (an appliance such as the blender is not lifted, so the hand hovers over it)."""
     a = ph.scene.objects[j].aff
-    return a.container and not a.lid and a.grip in ("soft", "hard") and not geo.straddles(ph, j)
+    return a.container and a.liftable and not a.lid and a.grip in ("soft", "hard") and not geo.straddles(ph, j)
 
 
 def lower_at_rim(rig, j: int, avoid) -> dict:
