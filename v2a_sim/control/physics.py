@@ -24,6 +24,8 @@ from . import vacuum
 G = 9.81
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
 FINGER_CLOSE = -0.015  # finger target that squeezes (past the joint's closed limit)
+_BADQPOS, _BADQVEL, _BADQACC = (int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
+                                int(mujoco.mjtWarning.mjWARN_BADQACC))
 
 
 def tune(model) -> None:
@@ -49,6 +51,8 @@ class Physics:
         tune(m)
         self.data = mujoco.MjData(m)
         self.scratch = mujoco.MjData(m)  # for mj_setConst after a mass change
+        self._f6 = np.zeros(6)
+        self._warn = self.data.warning.number  # a live view: MuJoCo's warning counters
         self.ctrl_log = None  # a list to record each tick's controls (benchmarks replay them)
         self.n = len(twin.objects)
         self._ids(m)
@@ -60,6 +64,9 @@ class Physics:
         self.arm_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.JOINTS])
         self.arm_dadr = np.array([m.jnt_dofadr[jid(n)] for n in arm_mod.JOINTS])
         self.arm_act = np.array([m.actuator(n).id for n in arm_mod.ACTUATORS])
+        a0 = int(self.arm_act[0])  # a slice when the arm's actuators are consecutive (they are): cheaper
+        consecutive = np.array_equal(self.arm_act, np.arange(a0, a0 + len(self.arm_act)))
+        self._arm_ctrl = slice(a0, a0 + len(self.arm_act)) if consecutive else self.arm_act
         self.finger_act = np.array([m.actuator(n).id for n in arm_mod.FINGER_ACTUATORS])
         self.finger_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.FINGER_JOINTS])
         self.suction_ext = m.actuator(arm_mod.SUCTION_EXTEND).id
@@ -84,6 +91,14 @@ class Physics:
             root = m.body(info.body).id
             owner[np.isin(m.geom_bodyid, np.nonzero(m.body_rootid == root)[0])] = k
         self.owner = owner
+        # (geom, geom) -> the object an arm geom touches through that pair, -1 for none: one lookup a tick
+        self.arm_pair = np.where(self.arm_geom[:, None], owner[None, :],
+                                 np.where(self.arm_geom[None, :], owner[:, None], -1)).astype(np.int16)
+        self._arm_pair_l = self.arm_pair.tolist()
+        self.finger_side = np.zeros(m.ngeom, dtype=np.int8)  # 1 left finger, 2 right finger, 0 other
+        for k, geoms in enumerate(self.finger_geoms):
+            self.finger_side[list(geoms)] = k + 1
+        self.ft_site = m.site("ft_site").id
         self.free_qadr = [m.jnt_qposadr[jid(f"{o.body}_free")] for o in self.twin.objects]
         self.free_dadr = [int(m.jnt_dofadr[jid(f"{o.body}_free")]) for o in self.twin.objects]
         self.lid_qadr = [m.jnt_qposadr[jid(o.lid_hinge)] if o.lid_hinge else -1 for o in self.twin.objects]
@@ -117,16 +132,24 @@ class Physics:
         """Advance ``ticks`` control ticks; False when the state went non-finite.
 
         While the vacuum is on, the suction pull (v2a_sim.sim.suction) is
-        recomputed once per tick and held over the tick's substeps.
+        recomputed once per tick and held over the tick's substeps.  MuJoCo
+        resets a diverging state itself (and warns), so finiteness is read from
+        those warnings as well as from the velocities.
         """
+        m, d = self.model, self.data
         for _ in range(ticks):
             if self.suction_on:
-                vacuum.apply(self.model, self.data, True, self.suction_force)
+                vacuum.apply(m, d, True, self.suction_force)
             if self.ctrl_log is not None:
                 self._record()
-            mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
+            mujoco.mj_step(m, d, nstep=SUBSTEPS)
         self.time_steps += SUBSTEPS * ticks
-        return bool(np.isfinite(self.data.qpos[self.arm_qadr[0]]))
+        return self.finite()
+
+    def finite(self) -> bool:
+        """No bad-state warning from MuJoCo (it resets a diverged state) and finite velocities."""
+        w, q = self._warn, self.data.qvel
+        return not (w[_BADQPOS] or w[_BADQVEL] or w[_BADQACC]) and math.isfinite(q.dot(q))
 
     def edits(self) -> tuple:
         """Copies of the model fields the controllers change at run time (grip force, arm gains, liquids)."""
@@ -162,16 +185,12 @@ class Physics:
     def sim_time(self) -> float:
         return float(self.data.time)
 
-    def finite(self) -> bool:
-        """Velocities finite (a diverging step shows there first; cheaper than checking qpos too)."""
-        return bool(np.isfinite(self.data.qvel).all())
-
     # ------------------------------------------------------------ arm
     def arm_q(self) -> np.ndarray:
         return self.data.qpos[self.arm_qadr].copy()
 
     def set_arm_ctrl(self, q) -> None:
-        self.data.ctrl[self.arm_act] = q
+        self.data.ctrl[self._arm_ctrl] = q
 
     def set_arm_stiffness(self, scale: float) -> None:
         """Scale the arm servos' kp (and kv by its square root): < 1 for compliant, guided motion."""
@@ -213,7 +232,7 @@ class Physics:
     def wrist_force(self) -> np.ndarray:
         """Wrist force sensor in world axes (N): the load the hand puts on the flange."""
         f = self.data.sensordata[self.force_adr:self.force_adr + 3]
-        return self.data.site_xmat[self.model.site("ft_site").id].reshape(3, 3) @ f
+        return self.data.site_xmat[self.ft_site].reshape(3, 3) @ f
 
     # ------------------------------------------------------------ objects
     def obj_pos(self, i: int) -> np.ndarray:
@@ -239,7 +258,7 @@ class Physics:
         return self.data.qvel[a:a + 3].copy()
 
     def obj_speed(self, i: int) -> float:
-        a = self.model.jnt_dofadr[self.model.body_jntadr[self.body_of[i]]]
+        a = self.free_dadr[i]
         return float(np.linalg.norm(self.data.qvel[a:a + 3]))
 
     def lid_angle(self, i: int) -> float:
@@ -265,13 +284,14 @@ class Physics:
         return g[:, 0], g[:, 1]
 
     def arm_touches(self) -> set:
-        """Objects any arm geom is in contact with."""
-        g1, g2 = self.contacts()
-        a1, a2 = self.arm_geom[g1], self.arm_geom[g2]
-        if not (a1.any() or a2.any()):
+        """Objects any arm geom is in contact with (one table lookup over the active contacts)."""
+        n = self.data.ncon
+        if n == 0:
             return set()
-        hit = np.concatenate([self.owner[g2[a1]], self.owner[g1[a2]]])
-        return set(np.unique(hit[hit >= 0]).tolist())
+        pair = self._arm_pair_l  # plain lists: cheaper than numpy on the few contacts right after mj_step
+        out = {pair[a][b] for a, b in self.data.contact.geom[:n].tolist()}
+        out.discard(-1)
+        return out
 
     def object_touches(self, i: int) -> set:
         """Other objects that object i's geoms touch (-2 for the table)."""
@@ -283,16 +303,26 @@ class Physics:
             out.add(-2)
         return out
 
+    def _normals(self, sel) -> list:
+        """|normal force| (N) of the contacts ``sel`` (indices, ascending)."""
+        f6, m, d = self._f6, self.model, self.data
+        out = []
+        for c in sel.tolist():
+            mujoco.mj_contactForce(m, d, c, f6)
+            out.append((c, abs(f6[0]), math.hypot(f6[1], f6[2])))
+        return out
+
     def pad_forces(self, i: int) -> tuple:
         """Normal force (N) of each finger (pad and finger body) on object i (0 without contact)."""
-        d, out = self.data, [0.0, 0.0]
-        f6 = np.zeros(6)
-        for c in range(d.ncon):
-            g1, g2 = d.contact.geom[c]
-            for k, geoms in enumerate(self.finger_geoms):
-                if (g1 in geoms and self.owner[g2] == i) or (g2 in geoms and self.owner[g1] == i):
-                    mujoco.mj_contactForce(self.model, d, c, f6)
-                    out[k] += abs(f6[0])
+        n, out = self.data.ncon, [0.0, 0.0]
+        if n == 0:
+            return tuple(out)
+        g = self.data.contact.geom[:n]
+        s1, s2 = self.finger_side[g[:, 0]], self.finger_side[g[:, 1]]
+        side = np.where(self.owner[g[:, 1]] == i, s1, 0) + np.where(self.owner[g[:, 0]] == i, s2, 0)
+        sel = np.flatnonzero(side)
+        for (c, fn, _), k in zip(self._normals(sel), side[sel].tolist()):
+            out[k - 1] += fn
         return tuple(out)
 
     def cup_touches(self, i: int) -> bool:
@@ -302,12 +332,13 @@ class Physics:
 
     def contact_forces(self, i: int) -> np.ndarray:
         """Sum of (normal, tangential) contact forces between the arm and object i."""
-        d, f6, tot = self.data, np.zeros(6), np.zeros(2)
-        for c in range(d.ncon):
-            g1, g2 = d.contact.geom[c]
-            if (self.arm_geom[g1] and self.owner[g2] == i) or (self.arm_geom[g2] and self.owner[g1] == i):
-                mujoco.mj_contactForce(self.model, d, c, f6)
-                tot += (abs(f6[0]), math.hypot(f6[1], f6[2]))
+        n, tot = self.data.ncon, np.zeros(2)
+        if n == 0:
+            return tot
+        g = self.data.contact.geom[:n]
+        sel = np.flatnonzero(self.arm_pair[g[:, 0], g[:, 1]] == i)
+        for _, fn, ft in self._normals(sel):
+            tot += (fn, ft)
         return tot
 
     # ------------------------------------------------------------ state

@@ -25,6 +25,7 @@ SLOW = 0.5  # m/s near objects
 JOINT_SPEED = 6.0  # rad/s of the fastest joint in a move
 LEAD_CAP = 0.5  # at most this share of a move's own span as velocity feed-forward
 HOME, POINT = -1, -2
+_hands = None  # .hands, imported on first use (it imports this module)
 
 
 class PhysFail(Exception):
@@ -62,7 +63,8 @@ class Rig:
         self.measurements = {}
         self.notes = []
         self.fragile = [i for i in range(ph.n) if ph.scene.objects[i].aff.fragile]
-        self._vel = {i: np.zeros(3) for i in self.fragile}
+        self._vel = [[0.0, 0.0, 0.0] for _ in self.fragile]  # their velocities at the last tick
+        self._z0 = [float(p[2]) for p in self.start]
         self.tare = self._settle_force()
         self.budget_end = None
         self.continuous = False
@@ -77,9 +79,10 @@ class Rig:
 
     def tick(self, n: int = 1, allowed=frozenset(), watch: bool = True) -> None:
         """Step n ticks, watching arm contacts, lift heights and the time budget."""
-        ph = self.ph
+        ph, d = self.ph, self.ph.data
+        end = math.inf if self.budget_end is None else self.budget_end
         for _ in range(n):
-            if not ph.step(1) or not ph.finite():
+            if not ph.step(1):
                 raise PhysFail("unstable", "the simulation went non-finite")
             if self.recorder is not None:
                 self.recorder.maybe(ph)
@@ -87,27 +90,29 @@ class Rig:
                 bad = ph.arm_touches() - allowed
                 if bad:
                     raise PhysFail("touched", f"the arm touched object(s) {sorted(bad)}")
-            if self.budget_end is not None and ph.sim_time > self.budget_end:
+            if d.time > end:
                 raise PhysFail("timeout", f"the primitive ran past {TIME_LIMIT_S:.0f} s")
-            self._impacts()
-        for i in range(ph.n):
-            z = ph.data.xpos[ph.body_of[i]][2] - self.start[i][2]
-            if z > self.max_lift[i]:
-                self.max_lift[i] = z
+            if self.fragile:
+                self._impacts()
+        lift, z = self.max_lift, d.xpos[:, 2].tolist()
+        for i, b in enumerate(self.ph.body_of):
+            dz = z[b] - self._z0[i]
+            if dz > lift[i]:
+                lift[i] = dz
 
     def _impacts(self) -> None:
         """A fragile object that stops faster than IMPACT_MPS in one tick has hit something: it breaks."""
-        if not self.fragile:
-            return
-        from .hands import IMPACT_MPS, shatter
-        qvel = self.ph.data.qvel
-        for i in self.fragile:
-            a = self.ph.free_dadr[i]
-            v = qvel[a:a + 3].copy()
-            dv = float(np.linalg.norm(v - self._vel[i]))
-            if dv > IMPACT_MPS and i != self.held:
-                shatter(self, i, f"velocity change {dv:.1f} m/s in one tick")
-            self._vel[i] = v
+        global _hands
+        if _hands is None:
+            from . import hands as _hands
+        qv = self.ph.data.qvel.tolist()  # plain floats: a few objects, cheaper than small numpy arrays
+        for k, i in enumerate(self.fragile):
+            a, old = self.ph.free_dadr[i], self._vel[k]
+            v = qv[a:a + 3]
+            dv = math.sqrt((v[0] - old[0]) ** 2 + (v[1] - old[1]) ** 2 + (v[2] - old[2]) ** 2)
+            if dv > _hands.IMPACT_MPS and i != self.held:
+                _hands.shatter(self, i, f"velocity change {dv:.1f} m/s in one tick")
+            self._vel[k] = v
 
     def allowed(self, *extra) -> frozenset:
         """Objects the arm may touch now: the held one (and what rests in it) and ``extra``."""
@@ -143,9 +148,10 @@ class Rig:
         q0, ph = self.q.copy(), self.ph
         n = max(1, int(round(duration / ph.dt_tick)))
         lead = np.minimum(self._lead / (n * ph.dt_tick), LEAD_CAP)  # short moves: partial lead, no overshoot
-        for k in range(1, n + 1):
-            s = k / n
-            ph.set_arm_ctrl(q0 + (q_goal - q0) * (smooth(s) + lead * 6.0 * s * (1.0 - s)))
+        s = (np.arange(1, n + 1) / n)[:, None]  # every tick's target at once (the same arithmetic per element)
+        path = q0 + (q_goal - q0) * (s * s * (3.0 - 2.0 * s) + lead * 6.0 * s * (1.0 - s))
+        for row in path:
+            ph.set_arm_ctrl(row)
             self.tick(1, allowed, watch)
         ph.set_arm_ctrl(q_goal)
         self.q = np.asarray(q_goal, float).copy()
