@@ -1,159 +1,220 @@
-"""Controllers of ``open`` and ``close``: the lid turned on its hinge through contact.
+"""Controllers of ``open`` and ``close``: the lid turned on its hinge by a fingertip, through contact.
 
-The suction cup takes hold of the lid's top face near its free edge (a
-vacuum lifter; a finger pinch on the small knob slid out of the pads) and the
-hand follows the lid's arc about the hinge, turning with it, in closed loop
-on the measured hinge angle; past the vertical the lid's own weight carries
-it to its stop (open) or onto the rim (closed).  The verdict is the angle.
+The hand keeps pointing down with its fingers closed (one 20 x 34 mm rod);
+only the tcp position is commanded (IK at a fixed yaw), so the wrist never
+runs out of range.  A vertical rod can push a lid only sideways or down, so
+the lid's affordance is the tab standing on its free edge
+(``sim.objects.TAB_*``): pushing the tab towards the hinge at height h above
+the hinge axis turns the lid with torque F h, whatever its angle.
+
+- ``open``: the rod's hinge-side bottom edge follows the tab's outer face
+  round the hinge, in closed loop on the measured hinge angle (each target
+  leads it by ``LEAD``), past the vertical to ``OPEN_GOAL``; the rod lifts
+  off and the lid's own weight lays it on its stop (1.9 rad).
+- ``close``: the rod comes down behind the leaning lid and pushes the tab's
+  tip back over the vertical to ``CLOSE_GOAL``; the lid falls shut on the rim.
+
+The verdicts are read from the hinge joint; the preconditions mirror the
+engine's (hand lowered next to the object, gripper empty, a lid, not already
+open / closed).  After either, the hand hovers over the object again, lowered.
 """
 from __future__ import annotations
 
 import math
-import os
+from typing import NamedTuple
 
 import numpy as np
 
+from v2a_sim.sim import objects as objects_mod
+
 from . import ik as ik_mod
-from .moves import controller
 from .hands import _lowered_empty
+from .moves import HOVER, controller, riders
 from .rig import PhysFail
 
 OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open / closed
-OPEN_GOAL, CLOSE_GOAL = 1.75, 0.25
-LEAD = 0.3  # rad the commanded arc runs ahead of the measured hinge angle
-COMPLIANCE = 0.1  # arm servo stiffness scale while the hand follows the hinge
-HAND_SHARE = 1.0  # share of the lid's turn the hand turns with it (0.5 dragged the pot)
+OPEN_GOAL, CLOSE_GOAL = 1.72, 1.30  # push until the hinge reads this; gravity does the rest
+PRESS_STEPS = 3  # steps pressing the face before the rod moves along the arc
+STEP_RAD = 0.08  # the commanded angle's advance per control step (about 1 rad/s)
+DEPTH = 0.002  # how far inside the pushed face the rod is commanded (the push)
+COMPLIANCE = 1.0  # arm servo gain scale while turning a lid
+ROD_HALF = 0.010  # half thickness of the closed fingers along the hand's x axis
+ROD_LONG = 0.017  # half length of the closed finger pair along the closing axis
+LAG = 0.12  # rad the commanded lever angle may run ahead of the measured one
+TIP_BELOW_TCP = 0.009  # fingertips below the tcp
+CLEAR = 0.03  # the rod's clearance above the lid and tab when it moves over them
+PUSH_SPEED = 0.15  # m/s of the rod while it turns a lid
+MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 
 
-EXPERIMENTAL = os.environ.get("V2A_LIDS", "") == "experimental"
+class Lid(NamedTuple):
+    hinge: np.ndarray  # world position of the hinge axis (the lid body's origin)
+    ex: np.ndarray  # the object's horizontal x axis (hinge -> free edge when closed)
+    length: float  # hinge to free edge
+    thick: float  # lid thickness
+    tab_h: float  # tab height above the lid's top face
+    lever_y: float  # the thumb levers' distance from the hinge's middle, along the hinge
+
+
+def lid_of(ph, i: int) -> Lid:
+    m = ph.model
+    name = ph.twin.objects[i].body
+    g = m.geom(f"{name}_lid_collision").id
+    cyl = m.geom_type[g] == 5
+    length = 2.0 * float(m.geom_size[g][0])
+    thick = 2.0 * float(m.geom_size[g][1] if cyl else m.geom_size[g][2])
+    tab = m.geom(f"{name}_lid_tab_collision").id
+    hinge = ph.data.xpos[m.body(f"{name}_lid").id].copy()
+    lever = float(abs(m.geom_pos[m.geom(f"{name}_lid_lever_l_collision").id][1]))
+    return Lid(hinge, ph.obj_mat(i)[:, 0].copy(), length, thick, 2.0 * float(m.geom_size[tab][2]), lever)
+
+
+def lid_point(lid: Lid, theta: float, u: float, w: float) -> np.ndarray:
+    """World point at (u along the lid from the hinge, w above its bottom face) with the hinge at theta."""
+    c, s = math.cos(theta), math.sin(theta)
+    z = np.array([0.0, 0.0, 1.0])
+    return lid.hinge + u * (c * lid.ex + s * z) + w * (-s * lid.ex + c * z)
+
+
+def rod_tcp(lid: Lid, corner, side: float) -> np.ndarray:
+    """tcp that puts the rod's bottom edge facing ``side`` (-1 the hinge, +1 the free edge) at ``corner``."""
+    return np.asarray(corner) - side * ROD_HALF * lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
+
+
+def _setup(rig, i: int, z: float, yaw: float | None = None):
+    """Up to tcp height ``z`` as the hand is (fingers around a part stay open), then fingers closed and
+    the hand's long axis along the hinge (its 20 mm side faces the lid's arc).  What rests in the
+    object (a part just released into it) may be touched on the way."""
+    ph = rig.ph
+    allowed = rig.allowed(i, *riders(ph, i))
+    p = ph.tcp_pos()
+    if p[2] < z:
+        rig.line([p[0], p[1], z], allowed=allowed, step=0.06)
+    ph.set_fingers(0.0)
+    rig.turn(ph.obj_yaw(i) + math.pi / 2 if yaw is None else yaw, allowed=allowed)
+    return allowed, ik_mod.down_mat(rig.yaw)
+
+
+def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float:
+    """The rod to ``target(lid, a)`` (a point DEPTH inside the face it pushes) with ``a`` ramped towards
+    ``goal`` by STEP_RAD a step, never more than ``lag`` ahead of the measured hinge angle: the rod
+    slides along the face as it presses, and its friction helps turn the lid.  Returns the angle."""
+    ph = rig.ph
+    th = ph.lid_angle(i)
+    sign = 1.0 if goal > th else -1.0
+    a = th
+    ph.set_arm_stiffness(COMPLIANCE)  # DEPTH then presses with about 1 N, not the stiff arm's 30
+    try:
+        for k in range(MAX_PUSHES):
+            th = ph.lid_angle(i)
+            if sign * (th - goal) >= 0:
+                break
+            a = a + sign * STEP_RAD * (k >= PRESS_STEPS)  # press first, then carry the lid along
+            a = th + sign * min(max(sign * (a - th), 0.0), lag)
+            rig.go(target(lid_of(ph, i), a), mat, speed=PUSH_SPEED, allowed=allowed, settle=1, tol=None)
+    finally:
+        ph.set_arm_stiffness(1.0)
+    return ph.lid_angle(i)
+
+
+def _hover(rig, i: int, mat, allowed, high: float) -> None:
+    """Up to ``high``, back over the object's centre, fingers open, lowered to where move::down leaves
+    an empty hand."""
+    ph = rig.ph
+    c = ph.obj_pos(i)
+    z = c[2] + ph.height[i] + HOVER
+    p = ph.tcp_pos()
+    if p[2] < high:
+        rig.line([p[0], p[1], high], allowed=allowed, step=0.06, mat=mat)
+    rig.go([c[0], c[1], high], mat, allowed=allowed)
+    ph.set_fingers(0.04)
+    rig.line([c[0], c[1], z], allowed=allowed, step=0.06, mat=mat)
+
+
+def lever_tip(lid: Lid, theta: float, side: float) -> np.ndarray:
+    """World point on the top of the thumb lever's tip (side +1: the object's +y end of the hinge)."""
+    c, s = math.cos(objects_mod.LEVER_RAD), math.sin(objects_mod.LEVER_RAD)
+    u, w = -c * objects_mod.LEVER_M + 0.002 * s, s * objects_mod.LEVER_M + 0.002 * c
+    return lid_point(lid, theta, u, w) + side * lid.lever_y * _ey(lid)
+
+
+def _ey(lid: Lid) -> np.ndarray:
+    return np.array([-lid.ex[1], lid.ex[0], 0.0])
+
+
+def _lever_side(rig, i: int, lid: Lid) -> float:
+    """The lever end whose surroundings leave the hand more room (the robot's side on a tie)."""
+    from . import geometry as geo
+    ph = rig.ph
+
+    def room(side):
+        p = lever_tip(lid, 0.0, side)[:2]
+        free = min((geo.footprint_gap_point(ph, k, p) for k in range(ph.n) if k != i), default=1.0)
+        return (round(min(free, 0.06), 2), -float(np.linalg.norm(p)))
+    return max((1.0, -1.0), key=room)
+
+
+def rod_on_lever(lid: Lid, theta: float, side: float) -> np.ndarray:
+    """tcp pressing the lever tip with the closed fingers' bottom face (their long side along the lid)."""
+    tip = lever_tip(lid, theta, side)
+    return tip + (ROD_LONG - 0.003) * -lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
+
+
+def push_open(rig, i: int) -> float:
+    """The fingertips press a thumb lever's tip down round the hinge until the lid passes OPEN_GOAL."""
+    ph = rig.ph
+    lid = lid_of(ph, i)
+    high = lid.hinge[2] + objects_mod.LEVER_M + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
+    allowed, _ = _setup(rig, i, high, ph.obj_yaw(i))
+    mat = ik_mod.down_mat(rig.yaw)
+    side = _lever_side(rig, i, lid)
+    over = rod_on_lever(lid, ph.lid_angle(i), side)
+    rig.go([over[0], over[1], high], mat, allowed=allowed)
+    rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
+    th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side) - [0.0, 0.0, DEPTH],
+                 mat, allowed, LAG)
+    p = ph.tcp_pos()
+    rig.line(p + [0.0, 0.0, 0.03], allowed=allowed, step=0.04, mat=mat)  # off the lever; the lid settles
+    rig.tick(20, allowed)
+    _hover(rig, i, mat, allowed, over_lid(lid))
+    return th
+
+
+def over_lid(lid: Lid) -> float:
+    """A tcp height from which the rod clears the lid at any angle."""
+    return lid.hinge[2] + lid.length + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
+
+
+def push_closed(rig, i: int) -> float:
+    """The rod behind the leaning lid's tab tip, pushing it back over the vertical to CLOSE_GOAL."""
+    ph = rig.ph
+    lid = lid_of(ph, i)
+    th0 = ph.lid_angle(i)
+    w = lid.thick + lid.tab_h
+    high = lid.hinge[2] + lid.length + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP  # over the lid at any angle
+    allowed, mat = _setup(rig, i, high)
+    tip = lid_point(lid, th0, lid.length - objects_mod.TAB_T / 2, w)
+    corner = tip - 0.015 * lid.ex + np.array([0.0, 0.0, -0.008])  # rod bottom 8 mm below the tip
+    start = rod_tcp(lid, corner, 1.0)
+    rig.go([start[0], start[1], high], mat, allowed=allowed)
+    rig.line(start, allowed=allowed, step=0.04, mat=mat)
+
+    def target(lid, a):
+        t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w + DEPTH)
+        return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
+    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, 0.15)
+    p = ph.tcp_pos()
+    rig.line(p - 0.03 * lid.ex + [0.0, 0.0, 0.02], allowed=allowed, step=0.05, mat=mat)  # back off; it falls
+    rig.tick(60, allowed)
+    _hover(rig, i, mat, allowed, high)
+    return th
 
 
 def _lid(rig) -> int:
-    if not EXPERIMENTAL:
-        raise PhysFail("unsupported", "open/close have no reliable physical controller yet (the lid lags "
-                       "the hand and the pot is dragged); set V2A_LIDS=experimental to try the suction-arc one")
     i = _lowered_empty(rig)
     if not rig.ph.twin.objects[i].lid_hinge:
         raise PhysFail("no_lid", f"object {i} has no lid")
     return i
-
-
-def lid_point(ph, i: int, theta: float, reach: float = 1.6) -> tuple:
-    """(world point, outward normal) of the suction spot on object i's lid with the hinge at theta.
-
-    The spot is on the lid's top face, 80 % of the way from the hinge to the far
-    edge (clear of the knob at the middle).
-    """
-    m = ph.model
-    name = ph.twin.objects[i].body
-    lid = m.body(f"{name}_lid").id
-    g = m.geom(f"{name}_lid_collision").id
-    centre, half = m.geom_pos[g], m.geom_size[g]
-    hx = float(centre[0])
-    top = float(centre[2] + (half[1] if m.geom_type[g] == 5 else half[2]))  # cylinder: size[1] is half height
-    k = np.array([reach * hx, 0.0, top])
-    c, s = math.cos(theta), math.sin(theta)
-    local = np.array([c * k[0] - s * k[2], 0.0, s * k[0] + c * k[2]])  # about -y by theta
-    obj = ph.obj_mat(i)
-    return ph.data.xpos[lid] + obj @ local, obj @ np.array([-s, 0.0, c])
-
-
-def axis_rot(axis, angle: float) -> np.ndarray:
-    """Rotation matrix about a unit axis (Rodrigues)."""
-    a = np.asarray(axis, float) / np.linalg.norm(axis)
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
-
-
-CUP_REACH = 0.0146 - 0.004  # tcp to the extended cup's face, less a 4 mm press
-
-
-def cup_pose(ph, i: int, theta: float, hand0) -> tuple:
-    """(tcp position, orientation) with the cup on the lid spot, the hand turned with the lid."""
-    p, n = lid_point(ph, i, theta)
-    axis = ph.obj_mat(i) @ np.array([0.0, -1.0, 0.0])
-    mat = axis_rot(axis, HAND_SHARE * theta) @ hand0  # the wrist turns less than the lid; the cup tilts on it
-    return p - CUP_REACH * mat[:, 2], mat
-
-
-def _turn_lid(rig, i: int, goal: float) -> dict:
-    """Suction on the lid, the cup carried along the lid's arc until the hinge reads ``goal``."""
-    ph = rig.ph
-    a0 = ph.lid_angle(i)
-    allowed = rig.allowed(i)
-    rig.turn(ph.obj_yaw(i) + math.pi / 2, allowed=allowed)
-    ph.set_fingers(0.04)
-    hand0 = ph.tcp_mat()  # pointing down: the pose for a closed lid
-    pos, mat = cup_pose(ph, i, a0, hand0)
-    p = ph.tcp_pos()
-    if a0 < 0.3:
-        rig.line([p[0], p[1], max(p[2], pos[2] + 0.05)], allowed=allowed, step=0.06)
-    rig.go(pos + 0.05 * lid_point(ph, i, a0)[1], mat, allowed=allowed)
-    ph.set_suction(0.06, on=False)
-    rig.line(pos, allowed=allowed, step=0.02, mat=mat)
-    ph.set_suction(0.06, on=True)
-    rig.tick(10, allowed)
-    if not ph.cup_touches(i):
-        ph.set_suction(0.0, on=False)
-        raise PhysFail("no_grip", f"the suction cup found no grip on the lid of object {i}")
-    sign = 1.0 if goal > a0 else -1.0
-    th = a0
-    ph.set_arm_stiffness(COMPLIANCE)  # the hinge guides a compliant hand (a stiff one drags the pot)
-    rig.continuous = True
-    try:
-        for _ in range(24):  # closed loop: each step leads the measured hinge angle by LEAD
-            if sign * (ph.lid_angle(i) - goal) >= 0 or not ph.cup_touches(i):
-                break
-            th = float(ph.lid_angle(i) + sign * LEAD)
-            pos, mat = cup_pose(ph, i, th, hand0)
-            rig.go(pos, mat, speed=0.2, allowed=allowed, settle=2, tol=None)
-    finally:
-        ph.set_arm_stiffness(1.0)
-        rig.continuous = False
-    ph.set_suction(0.0, on=False)
-    rig.tick(5, allowed)
-    pos, mat = cup_pose(ph, i, th, hand0)
-    rig.line(pos - 0.05 * mat[:, 2], allowed=allowed, step=0.05, mat=mat)  # back off along the hand axis
-    rig.tick(40, allowed)
-    return {"hinge_rad": round(ph.lid_angle(i), 3)}
-
-
-def lid_edge(ph, i: int, theta: float) -> np.ndarray:
-    """World position of the free edge of object i's lid (top face) with the hinge at theta."""
-    return lid_point(ph, i, theta, reach=2.0)[0]
-
-
-def edge_push(rig, i: int, goal: float) -> None:
-    """Closed fingertip against the lid's free edge, pushed round the hinge until it reads ``goal``.
-
-    Opening pushes the edge from its far (+x) side, closing from the hinge (-x) side;
-    the arm is compliant so the hinge, not the arm, decides the path.
-    """
-    ph = rig.ph
-    allowed = rig.allowed(i)
-    sign = 1.0 if goal > ph.lid_angle(i) else -1.0
-    ex = ph.obj_mat(i)[:, 0]
-    ph.set_fingers(0.0)
-    down = ik_mod.down_mat(ph.obj_yaw(i) + math.pi / 2)
-    th = ph.lid_angle(i)
-    side = 0.016 * sign  # fingertip beside the edge, on the side the push comes from
-    e = lid_edge(ph, i, th)
-    p = ph.tcp_pos()
-    rig.go([p[0], p[1], max(p[2], e[2] + 0.06)], down, allowed=allowed)
-    rig.go(e + side * ex + [0, 0, 0.06], down, allowed=allowed)
-    rig.line(e + side * ex + [0, 0, -0.004], allowed=allowed, step=0.02, mat=down)
-    ph.set_arm_stiffness(COMPLIANCE)
-    try:
-        for _ in range(20):
-            th = ph.lid_angle(i)
-            if sign * (th - goal) >= 0:
-                break
-            e = lid_edge(ph, i, th + sign * LEAD)
-            rig.go(e + side * 0.3 * ex + [0, 0, -0.004], down, speed=0.2, allowed=allowed, settle=2, tol=None)
-    finally:
-        ph.set_arm_stiffness(1.0)
-    p = ph.tcp_pos()
-    rig.go(p + side * 2.0 * ex + [0, 0, 0.04], down, allowed=allowed)
 
 
 @controller("open")
@@ -161,10 +222,11 @@ def open_(rig, _=None) -> dict:
     i = _lid(rig)
     if rig.ph.lid_angle(i) > OPEN_RAD:
         raise PhysFail("already_open", f"object {i} is already open")
-    out = _turn_lid(rig, i, OPEN_GOAL)
-    if rig.ph.lid_angle(i) < OPEN_RAD:
-        raise PhysFail("lid_stuck", f"the lid of object {i} stopped at {rig.ph.lid_angle(i):.2f} rad")
-    return out
+    pushed = push_open(rig, i)
+    a = rig.ph.lid_angle(i)
+    if a < OPEN_RAD:
+        raise PhysFail("lid_stuck", f"the lid of object {i} fell back to {a:.2f} rad (pushed to {pushed:.2f})")
+    return {"hinge_rad": round(a, 3), "pushed_rad": round(pushed, 3)}
 
 
 @controller("close")
@@ -172,9 +234,8 @@ def close(rig, _=None) -> dict:
     i = _lid(rig)
     if rig.ph.lid_angle(i) < CLOSED_RAD:
         raise PhysFail("already_closed", f"object {i} is already closed")
-    edge_push(rig, i, 1.35)
-    rig.tick(60, rig.allowed(i))  # past the vertical the lid falls onto the rim
-    out = {"hinge_rad": round(rig.ph.lid_angle(i), 3)}
-    if rig.ph.lid_angle(i) > CLOSED_RAD:
-        raise PhysFail("lid_stuck", f"the lid of object {i} stopped at {rig.ph.lid_angle(i):.2f} rad")
-    return out
+    pushed = push_closed(rig, i)
+    a = rig.ph.lid_angle(i)
+    if a > CLOSED_RAD:
+        raise PhysFail("lid_stuck", f"the lid of object {i} stopped at {a:.2f} rad (pushed to {pushed:.2f})")
+    return {"hinge_rad": round(a, 3), "pushed_rad": round(pushed, 3)}

@@ -24,9 +24,14 @@ import numpy as np
 from . import materials, procedural
 
 LID_FRACTION, RATTLE_FRACTION, BUTTON_KG = 0.10, 0.05, 0.005
-# The lid's tab: a flap standing on its free edge (thickness, width, height above the lid), the
-# affordance a fingertip pushes towards the hinge to open it (pushing at height h gives torque F h).
-TAB_T, TAB_W, TAB_H = 0.004, 0.024, 0.026
+# The lid's working parts for a fingertip (a pointing-down hand can only press down or sideways):
+# a tab standing on the free edge (thickness, width, height), pushed back over the vertical to close
+# it; and a thumb lever beside each end of the hinge, LEVER_M long, rising at LEVER_RAD behind the
+# hinge LEVER_GAP_M beyond the lid's side: pressing its tip down turns the lid open.  The levers only
+# meet the arm (contype 0, conaffinity 2), so they never push a neighbour the footprint allows.
+TAB_T, TAB_W, TAB_H = 0.004, 0.024, 0.012
+LEVER_M, LEVER_RAD, LEVER_GAP_M, LEVER_W = 0.035, math.pi / 4, 0.046, 0.016
+LEVER_RGBA = (0.12, 0.12, 0.12, 1.0)
 BUTTON_TRAVEL_M, BUTTON_ON_M = 0.010, 0.006
 LIQUID_RGBA = (0.25, 0.45, 0.95, 0.7)
 WATER_KG_M3 = 1000.0
@@ -107,9 +112,30 @@ def _add_lid(spec, body, obj, name, mat, mass, meshes):
               pos=[hx, 0, t + 0.006], **extra)
         _geom(b, cls, name=f"{name}_lid_tab_{suffix}", size=[TAB_T / 2, TAB_W / 2, TAB_H / 2],
               pos=[2 * hx - TAB_T / 2, 0, t + TAB_H / 2], **extra)
+    _add_levers(spec, b, name, hy)
     _set_mass(b, mass, 2 * hx, 2 * hy, t, t / 2)
     b.ipos = [hx, 0, t / 2]
     return f"{name}_lid_hinge"
+
+
+def lever_y(hy: float) -> float:
+    """Distance of each thumb lever from the hinge's middle, for a lid of half width ``hy``."""
+    return hy + LEVER_GAP_M
+
+
+def _add_levers(spec, b, name, hy) -> None:
+    c, s = math.cos(LEVER_RAD), math.sin(LEVER_RAD)
+    phi = math.pi + LEVER_RAD  # the box's x axis along (-cos, 0, sin): back from the hinge and up
+    quat = [math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0]
+    y = lever_y(hy)
+    _geom(b, spec.find_default("visual"), name=f"{name}_lid_axle_visual", size=[0.0025, y, 0.0025],
+          rgba=LEVER_RGBA)
+    for side, tag in ((1.0, "l"), (-1.0, "r")):
+        pos = [-c * LEVER_M / 2, side * y, s * LEVER_M / 2]
+        for cls, suffix in ((spec.find_default("visual"), "visual"), (spec.find_default("collision"), "collision")):
+            kw = dict(rgba=LEVER_RGBA) if suffix == "visual" else dict(contype=0, conaffinity=2)
+            _geom(b, cls, name=f"{name}_lid_lever_{tag}_{suffix}", size=[LEVER_M / 2, LEVER_W / 2, 0.002],
+                  pos=pos, quat=quat, **kw)
 
 
 def button_pos(obj, meshes=None):
@@ -252,6 +278,8 @@ def add(spec, obj, meshes, palette) -> ObjectInfo:
     total, a = obj.aff.mass_g / 1000.0, obj.aff
     lid = _add_lid(spec, body, obj, name, mat, LID_FRACTION * total, meshes) if a.lid else None
     button = _add_button(spec, body, obj, name, meshes) if a.powered else None
+    if lid and button:  # a powered kettle's button stands where its lid swings: they pass each other
+        spec.add_exclude(bodyname1=f"{name}_lid", bodyname2=f"{name}_button")
     liquid = _add_liquid(spec, body, obj, name) if a.fillable else None
     rattle = _add_rattle(spec, body, obj, name, RATTLE_FRACTION * total) if a.moving_parts else None
     parts = LID_FRACTION * total * bool(lid) + BUTTON_KG * bool(button) + RATTLE_FRACTION * total * bool(rattle)
