@@ -46,11 +46,23 @@ def down_mat(yaw: float, tilt: float = 0.0, axis: str = "x") -> np.ndarray:
 
 def rot_err(r, target) -> np.ndarray:
     """World-axis rotation error from orientation r to target (small-angle, 0 when equal)."""
-    a, b = r, target  # sum over the three axes of a_k x b_k, written out (np.cross is slow)
-    return 0.5 * np.array([
-        (a[1] * b[2] - a[2] * b[1]).sum(),
-        (a[2] * b[0] - a[0] * b[2]).sum(),
-        (a[0] * b[1] - a[1] * b[0]).sum()])
+    return np.array(_rot_err(np.asarray(r, float).tolist(), np.asarray(target, float).tolist()))
+
+
+def _rot_err(a, b) -> list:
+    """:func:`rot_err` on nested lists: 0.5 * sum over k of a[:, k] x b[:, k], written out in floats
+    (the same products and sums, in the same order, as on arrays; small arrays cost more than the math)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return [0.5 * ((a1[0] * b2[0] - a2[0] * b1[0]) + (a1[1] * b2[1] - a2[1] * b1[1]) + (a1[2] * b2[2] - a2[2] * b1[2])),
+            0.5 * ((a2[0] * b0[0] - a0[0] * b2[0]) + (a2[1] * b0[1] - a0[1] * b2[1]) + (a2[2] * b0[2] - a0[2] * b2[2])),
+            0.5 * ((a0[0] * b1[0] - a1[0] * b0[0]) + (a0[1] * b1[1] - a1[1] * b0[1]) + (a0[2] * b1[2] - a1[2] * b0[2]))]
+
+
+def _norm(v) -> float:
+    """np.linalg.norm of a 3-vector, to the last bit (it is sqrt(dot), and dot rounds unlike a written-out sum)."""
+    v = np.array(v)
+    return math.sqrt(v.dot(v))
 
 
 class IK:
@@ -61,36 +73,52 @@ class IK:
         self.site = physics.tcp
         self._jp = np.zeros((3, self.m.nv))
         self._jr = np.zeros((3, self.m.nv))
+        self._qsel = _span(self.qadr)
+        self._xpos = self.d.site_xpos[self.site]  # live views of the scratch data's tcp pose
+        self._xmat = self.d.site_xmat[self.site].reshape(3, 3)
 
     def fk(self, q) -> tuple:
-        self.d.qpos[self.qadr] = q
+        self.d.qpos[self._qsel] = q
         mujoco.mj_kinematics(self.m, self.d)
-        return self.d.site_xpos[self.site].copy(), self.d.site_xmat[self.site].reshape(3, 3).copy()
+        return self._xpos.copy(), self._xmat.copy()
 
     def solve(self, pos, mat, q0, iters: int = 60, damping: float = 0.03, rest=None) -> IKResult:
-        """Joints putting the tcp at ``pos``/``mat`` from ``q0``; the null space pulls towards ``rest``
+        """Joints putting the tcp at ``pos``/``mat`` from ``q0``; the null space pull towards ``rest``
         (default the home posture; pass ``q0`` to stay on the current branch)."""
         rest = REST if rest is None else np.asarray(rest, float)
         q = np.clip(np.asarray(q0, float).copy(), LIMITS[:, 0], LIMITS[:, 1])
-        mat = np.asarray(mat, float)
-        lam2 = damping * damping
+        pos, mat = np.asarray(pos, float), np.asarray(mat, float)
+        mat_l = mat.tolist()
+        damp = damping * damping * np.eye(6)
+        m, d, qsel, dadr, jp, jr = self.m, self.d, self._qsel, self.dadr, self._jp, self._jr
+        lo, hi = LIMITS[:, 0], LIMITS[:, 1]
+        tol_p, tol_r = POS_TOL * 0.25, ROT_TOL * 0.25
         for _ in range(iters):
-            p, r = self.fk(q)
-            dq_rot = rot_err(r, mat)
-            e_pos = np.asarray(pos, float) - p
-            if np.linalg.norm(e_pos) < POS_TOL * 0.25 and np.linalg.norm(dq_rot) < ROT_TOL * 0.25:
+            d.qpos[qsel] = q
+            mujoco.mj_kinematics(m, d)
+            dq_rot = _rot_err(self._xmat.tolist(), mat_l)
+            e_pos = pos - self._xpos
+            if math.sqrt(e_pos.dot(e_pos)) < tol_p and _norm(dq_rot) < tol_r:
                 break
-            mujoco.mj_comPos(self.m, self.d)
-            mujoco.mj_jacSite(self.m, self.d, self._jp, self._jr, self.site)
-            jac = np.vstack([self._jp[:, self.dadr], self._jr[:, self.dadr]])
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, jp, jr, self.site)
+            jac = np.vstack([jp[:, dadr], jr[:, dadr]])  # fancy indexing: this memory layout, this BLAS rounding
             err = np.concatenate([e_pos, dq_rot])
-            jinv = jac.T @ np.linalg.inv(jac @ jac.T + lam2 * np.eye(6))
+            jinv = jac.T @ np.linalg.inv(jac @ jac.T + damp)
             bias = 0.05 * (rest - q)
             dq = jinv @ err + bias - jinv @ (jac @ bias)
-            n = np.linalg.norm(dq)
+            n = math.sqrt(dq.dot(dq))
             if n > 0.4:
                 dq *= 0.4 / n
-            q = np.clip(q + dq, LIMITS[:, 0], LIMITS[:, 1])
+            q = np.minimum(np.maximum(q + dq, lo), hi)
         p, r = self.fk(q)
-        pe, re = float(np.linalg.norm(np.asarray(pos) - p)), float(np.linalg.norm(rot_err(r, mat)))
+        e = pos - p
+        pe, re = math.sqrt(e.dot(e)), _norm(_rot_err(r.tolist(), mat_l))
         return IKResult(q, pe, re, pe < POS_TOL and re < ROT_TOL)
+
+
+def _span(idx):
+    """A slice for consecutive indices (a view, cheaper than fancy indexing), else the index array."""
+    idx = np.asarray(idx)
+    a = int(idx[0])
+    return slice(a, a + len(idx)) if np.array_equal(idx, np.arange(a, a + len(idx))) else idx
