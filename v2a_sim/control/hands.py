@@ -24,6 +24,7 @@ SOFT_N, HARD_N = 18.0, 70.0
 CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
+HOLD_N, HOLD_RAMP = 36.0, 10  # suction pull once sealed (the cup's full 36 N), reached over 10 ticks
 
 
 def _lowered_empty(rig) -> int:
@@ -79,8 +80,14 @@ def grasp(rig, grip: str) -> dict:
                 break
             rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2, tol=None)
         # vacuum regulated to 8x the object's catalogue weight (a full 36 N pull flings light parts)
-        ph.set_suction(0.06, on=True, force=max(4.0, 8.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0))
+        weak = max(4.0, 8.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0)
+        ph.set_suction(0.06, on=True, force=weak)
         rig.tick(15, rig.allowed(i))
+        for k in range(1, HOLD_RAMP + 1):  # sealed and settled: the pump runs up to its full hold
+            if not ph.cup_touches(i):
+                break
+            ph.set_suction(0.06, on=True, force=weak + (HOLD_N - weak) * k / HOLD_RAMP)
+            rig.tick(1, rig.allowed(i))
         if not ph.cup_touches(i):
             ph.set_suction(0.0, on=False)
             rig.grip = ""
