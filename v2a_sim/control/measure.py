@@ -104,10 +104,14 @@ def roughness(rig) -> dict:
         raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
     p = ph.tcp_pos()
     d = _slide_dir(ph, i, p) * 0.015
-    ratios = []
-    for k in range(1, 9):
-        rig.go(p + d * k / 8, speed=0.05, allowed=rig.allowed(i), settle=1, tol=None)
-        fn, ft = ph.contact_forces(i)
+    ratios, dz = [], 0.0
+    for k in range(1, 9):  # force-guided: follow the surface down (a plate's dish, a slot's edge)
+        for _ in range(6):
+            rig.go(p + d * k / 8 + [0.0, 0.0, dz], speed=0.05, allowed=rig.allowed(i), settle=1, tol=None)
+            fn, ft = ph.contact_forces(i)
+            if fn > 0.3 or dz < -0.006:
+                break
+            dz -= 0.001
         if fn > 0.3:
             ratios.append(ft / fn)
     rig.line([*ph.tcp_pos()[:2], p[2] + 0.03], allowed=rig.allowed(i))
