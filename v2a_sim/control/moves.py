@@ -258,23 +258,81 @@ def riders(ph, i: int) -> set:
             and geo.inside_footprint(ph, i, ph.obj_pos(k)[:2])}
 
 
-def _push_yaw(ph, i: int, start, u, ride) -> float:
-    """Closed fingers across the push (a wide pusher) or along it (a narrow one): whichever keeps the
-    20 cm hand farther from the other objects around the start point."""
-    across, along = math.atan2(u[1], u[0]) + math.pi / 2, math.atan2(u[1], u[0])
+def _push_yaws(ph, i: int, start, u, ride) -> list:
+    """Yaws of the closed fingers for a push, best first: across the push (a wide pusher) unless
+    another yaw, in 15-degree steps, keeps the 20 cm hand farther from the other objects along
+    the whole stroke (start to one step and a bit beyond); nearest to across first."""
+    across = math.atan2(u[1], u[0]) + math.pi / 2
     others = [k for k in range(ph.n) if k != i and k not in ride]
-    if not others:
-        return across
+    stops = [start + u * t for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
 
     def clear(yaw):
         v = np.array([math.cos(yaw), math.sin(yaw)])
         best = 1e9
-        for k in others:
-            pk = ph.obj_pos(k)[:2]
-            t = float(np.clip(np.dot(pk - start, v), -geo.HAND_HALF_LEN, geo.HAND_HALF_LEN))
-            best = min(best, geo.footprint_gap_point(ph, k, start + t * v))
+        for p in stops:
+            for k in others:
+                pk = ph.obj_pos(k)[:2]
+                t = float(np.clip(np.dot(pk - p, v), -geo.HAND_HALF_LEN, geo.HAND_HALF_LEN))
+                best = min(best, geo.footprint_gap_point(ph, k, p + t * v) - 0.025)
         return best
-    return max((across, along), key=lambda y: (round(min(clear(y), 0.05), 3), y == across))
+    cands = [across + k * math.pi / 12 for k in range(-5, 7)]
+    if not others:
+        return sorted(cands, key=lambda y: abs(y - across))
+    return sorted(cands, key=lambda y: (-round(min(clear(y), 0.02), 3), abs(y - across)))
+
+
+def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
+    """(yaw, fingertip height) of a push whose poses IK reaches with every link clear of the other
+    objects (a kinematic check down to the push height and along the stroke): the low push height
+    first, then one nearer the object's top, so the hand body passes over low neighbours; the
+    cheap geometric choice when none is clear."""
+    ph = rig.ph
+    h = ph.height[i]
+    zp = max(0.0105, min(h / 2.0, 0.035))  # thin parts: fingertips 0.5 mm above the table
+    heights = [zp] + ([min(h - 0.008, zp + 0.03)] if h - 0.008 > zp + 0.01 else [])
+    yaws = _push_yaws(ph, i, start, u, ride)
+    for z in heights:
+        stroke = [(*(start + u * t), z) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
+        drop = [(start[0], start[1], zz) for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
+        for y in yaws:
+            if arm_hits(rig, drop + stroke[1:], y, allowed, fingers=0.0) == set():
+                return y, z
+    return yaws[0], zp
+
+
+_POSE_DATA: dict = {}
+
+
+def arm_hits(rig, points, yaw: float, allowed, fingers: float | None = None):
+    """Objects outside ``allowed`` the arm would touch at the IK poses for ``points`` (a
+    kinematic check on a scratch copy of the state: every link, not only the hand), or None
+    when a pose is out of reach."""
+    import mujoco
+    from . import ik as ik_mod
+    ph = rig.ph
+    pd = _POSE_DATA.get(id(ph))
+    if pd is None or pd[0] is not ph:
+        pd = _POSE_DATA[id(ph)] = (ph, mujoco.MjData(ph.model))
+    d = pd[1]
+    q, hits = rig.q, set()
+    for p in points:
+        r = rig.ik.solve(p, ik_mod.down_mat(yaw), q)
+        if not r.ok:
+            r = rig.ik.solve(p, ik_mod.down_mat(yaw), ik_mod.REST)
+            if not r.ok:
+                return None
+        q = r.q
+        d.qpos[:] = ph.data.qpos
+        d.qpos[ph.arm_qadr] = q
+        if fingers is not None:
+            d.qpos[ph.finger_qadr] = fingers / 2
+        mujoco.mj_fwdPosition(ph.model, d)
+        pair = ph.arm_pair
+        for g1, g2 in d.contact.geom[:d.ncon]:
+            k = int(pair[g1, g2])
+            if k >= 0 and k not in allowed:
+                hits.add(k)
+    return hits
 
 
 def push(rig, d: str, u: np.ndarray) -> dict:
@@ -298,10 +356,9 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     zt = max(c0[2] + h + 0.03, ph.tcp_pos()[2])
     rig.line([*ph.tcp_pos()[:2], zt], allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
-    yaw = _push_yaw(ph, i, start, u, ride)
+    yaw, zp = _push_pose(rig, i, start, u, ride, allowed, zt)
     rig.turn(yaw, allowed=allowed)
     rig.line([start[0], start[1], zt], allowed=allowed, step=0.06)
-    zp = max(0.0105, min(h / 2.0, 0.035))  # thin parts: fingertips 0.5 mm above the table
     rig.line([start[0], start[1], zp], allowed=allowed, step=0.06)
     for k in range(1, 13):  # closed loop: push until the object has gone one step
         along = float((ph.obj_pos(i)[:2] - c0[:2]) @ u)
