@@ -84,16 +84,21 @@ def approach_yaw(ph, i: int, avoid, clearance: float = 0.04) -> float:
     the hand's way.  Yaws are tried in 15-degree steps (within 30 degrees of
     the narrow axis when the fingers must straddle an elongated object).
     """
+    return approach_yaws(ph, i, avoid, clearance)[0]
+
+
+def approach_yaws(ph, i: int, avoid, clearance: float = 0.04) -> list:
+    """The candidate yaws of :func:`approach_yaw`, best first."""
     base, width = narrow_yaw(ph, i)
     if width > FINGER_SPAN:  # too wide to put the fingers either side: the table's x axis
         base = 0.0
     mind = [j for j in range(ph.n) if j != i and (j in avoid or footprint_gap(ph, i, j) >= clearance)]
-    if not mind:
-        return base
     elongated = straddles(ph, i) and width < 0.8 * max(ph.scene.objects[i].bbox[:2])
     span = 2 if elongated else 6
     cands = [base + k * math.pi / 12 for k in range(-span, span + 1)]
-    return max(cands, key=lambda y: (round(min(hand_clearance(ph, i, y, mind), 0.03), 3), -abs(y - base)))
+    if not mind:
+        return sorted(cands, key=lambda y: abs(y - base))
+    return sorted(cands, key=lambda y: (-round(min(hand_clearance(ph, i, y, mind), 0.03), 3), abs(y - base)))
 
 
 def cavity(ph, j: int) -> tuple:

@@ -23,6 +23,7 @@ STEP = _K["push_step_m"]
 WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
 HOVER = 0.015  # fingertips above an object's top when not straddling it
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
+HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
 
 
 def controller(op: str):
@@ -53,7 +54,9 @@ def rise(rig, allowed) -> None:
 
 def travel(rig, xy, allowed) -> None:
     rise(rig, allowed)
-    speed = 0.4 if rig.rim and rig.held >= 0 else 1.2  # a rim grip swings: travel gently
+    # a held object swings on the pads' torsional friction: a rim grip travels gently, any other
+    # at half the free speed (a smoothstep of 40 cm at 1.2 m/s peaks near 2 g, flinging tall glasses)
+    speed = 1.2 if rig.held < 0 else 0.4 if rig.rim else HELD_SPEED
     rig.go([xy[0], xy[1], rig.travel_z()], speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
@@ -171,26 +174,45 @@ def lower_at(rig, j: int, avoid) -> dict:
     rig.rim = False
     if rim_grip(ph, j):
         return lower_at_rim(rig, j, avoid)
-    yaw = geo.approach_yaw(ph, j, avoid)
     straddle = geo.straddles(ph, j) and ph.scene.objects[j].aff.grip != "attach"
     ph.set_fingers(0.04)
     c = ph.obj_pos(j)
     z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
-    yaw = _reachable_yaw(rig, [(c[0], c[1], z), (c[0], c[1], c[2] + ph.height[j] + 0.04)], yaw,
-                         free=not straddle or geo.narrow_yaw(ph, j)[1] > 0.8 * max(ph.scene.objects[j].bbox[:2]))
-    rig.turn(yaw, allowed=rig.allowed(), exact=True)
     if ph.scene.objects[j].aff.grip == "attach" and not straddle:
         spot = geo.flat_spot(ph, j)  # where the suction cup can seal, near the centre of mass
         if spot is not None and np.linalg.norm(spot[0] - c[:2]) < 0.03:
             c = np.array([spot[0][0], spot[0][1], c[2]])
             z = spot[1] + HOVER
+    above = c[2] + ph.height[j] + 0.04
+    free = not straddle or geo.narrow_yaw(ph, j)[1] > 0.8 * max(ph.scene.objects[j].bbox[:2])
+    low = z - (0.03 if ph.scene.objects[j].aff.grip == "attach" and not straddle else 0.0)  # the cup's descent
+    yaw = _clear_yaw(rig, j, avoid, [(c[0], c[1], zz) for zz in np.linspace(above, low, 4)], free)
+    rig.turn(yaw, allowed=rig.allowed(), exact=True)
     p = ph.tcp_pos()
     rig.go([c[0], c[1], p[2]], allowed=rig.allowed())
-    above = c[2] + ph.height[j] + 0.04
     if p[2] > above + 0.02:
         rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1)
     rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04)
     return {"yaw": round(rig.yaw, 3), "straddle": straddle}
+
+
+def _clear_yaw(rig, j: int, avoid, path, free: bool, tries: int = 4) -> float:
+    """Approach yaw for lowering at j along ``path``: the first of the geometric candidates
+    (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
+    whose IK poses keep every link off the objects the controller minds (avoided ones and those
+    beyond the clearance; a close neighbour not in ``avoid`` is not looked for, as the engine
+    has it); the old IK-only choice when none is clear."""
+    ph = rig.ph
+    cands = geo.approach_yaws(ph, j, avoid)
+    dont = frozenset({j} | {k for k in range(ph.n) if k != j and k not in avoid
+                            and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    for y in cands[:tries]:
+        turns = (0.0, math.pi) + ((math.pi / 2, -math.pi / 2) if free else ())
+        for yy in sorted((near(y + t) for t in turns), key=lambda v: abs(v - rig.yaw)):
+            if arm_hits(rig, path, yy, dont, fingers=0.08) == set():
+                return yy
+    return _reachable_yaw(rig, [path[-1], path[0]], cands[0], free)
 
 
 def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
@@ -224,6 +246,7 @@ def lower_held(rig, j: int) -> float:
     ph = rig.ph
     if j >= 0:
         c = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
+        c = c + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])  # the held object's centre over c (a rim grip holds it off the tcp)
         rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
     bottom = placement_bottom(rig, j)
     goal = bottom + rig.hold_dz
@@ -231,10 +254,14 @@ def lower_held(rig, j: int) -> float:
     f0 = _fz(rig, 3)
     p = ph.tcp_pos()
     n = max(1, int(math.ceil((p[2] - goal) / 0.01)))
-    hits = 0
+    hits, prev = 0, f0
     for k in range(1, n + 1):
         rig.go([p[0], p[1], p[2] + (goal - p[2]) * k / n], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
-        hits = hits + 1 if abs(_fz(rig, 2) - f0) > 3.0 else 0
+        f = _fz(rig, 2)
+        # a support shows as a jump from one 1 cm step to the next; the slow drift of the reading
+        # while the arm moves (up to 3 N over 5 cm) is not contact
+        hits = hits + 1 if abs(f - prev) > 1.5 or (hits and abs(f - f0) > 3.0) else 0
+        prev = f
         if hits >= 2:
             break  # the held object rests on something: stop here
     rig.tick(5, rig.allowed(j))
