@@ -29,19 +29,21 @@ from v2a_sim.sim import objects as objects_mod
 
 from . import ik as ik_mod
 from .hands import _lowered_empty
-from .moves import HOVER, controller, riders
+from .moves import HOVER, controller
 from .rig import PhysFail
 
 OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open / closed
-OPEN_GOAL, CLOSE_GOAL = 1.72, 1.30  # push until the hinge reads this; gravity does the rest
+OPEN_GOAL, CLOSE_GOAL = 1.70, 1.30  # push until the hinge reads this; gravity does the rest
 PRESS_STEPS = 3  # steps pressing the face before the rod moves along the arc
 STEP_RAD = 0.08  # the commanded angle's advance per control step (about 1 rad/s)
 DEPTH = 0.002  # how far inside the pushed face the rod is commanded (the push)
-COMPLIANCE = 1.0  # arm servo gain scale while turning a lid
+COMPLIANCE = 0.3  # arm servo gain scale while turning a lid
 ROD_HALF = 0.010  # half thickness of the closed fingers along the hand's x axis
 ROD_LONG = 0.017  # half length of the closed finger pair along the closing axis
-LAG = 0.12  # rad the commanded lever angle may run ahead of the measured one
+LEVER_OVERLAP = 0.010  # the fingertips reach this far past the lever tip, towards the hinge
+LAG = 0.25  # rad the commanded lever angle may run ahead of the measured one
 TIP_BELOW_TCP = 0.009  # fingertips below the tcp
+FREE_SPEED = 0.8  # m/s of the hand's moves clear of the lid
 CLEAR = 0.03  # the rod's clearance above the lid and tab when it moves over them
 PUSH_SPEED = 0.15  # m/s of the rod while it turns a lid
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
@@ -54,6 +56,7 @@ class Lid(NamedTuple):
     thick: float  # lid thickness
     tab_h: float  # tab height above the lid's top face
     lever_y: float  # the thumb levers' distance from the hinge's middle, along the hinge
+    lever_len: float  # their length
 
 
 def lid_of(ph, i: int) -> Lid:
@@ -65,8 +68,9 @@ def lid_of(ph, i: int) -> Lid:
     thick = 2.0 * float(m.geom_size[g][1] if cyl else m.geom_size[g][2])
     tab = m.geom(f"{name}_lid_tab_collision").id
     hinge = ph.data.xpos[m.body(f"{name}_lid").id].copy()
-    lever = float(abs(m.geom_pos[m.geom(f"{name}_lid_lever_l_collision").id][1]))
-    return Lid(hinge, ph.obj_mat(i)[:, 0].copy(), length, thick, 2.0 * float(m.geom_size[tab][2]), lever)
+    lever = m.geom(f"{name}_lid_lever_l_collision").id
+    return Lid(hinge, ph.obj_mat(i)[:, 0].copy(), length, thick, 2.0 * float(m.geom_size[tab][2]),
+               float(abs(m.geom_pos[lever][1])), 2.0 * float(m.geom_size[lever][0]))
 
 
 def lid_point(lid: Lid, theta: float, u: float, w: float) -> np.ndarray:
@@ -81,15 +85,21 @@ def rod_tcp(lid: Lid, corner, side: float) -> np.ndarray:
     return np.asarray(corner) - side * ROD_HALF * lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
 
 
+def inside(ph, i: int) -> list:
+    """Objects standing over object i's footprint (in it or on it)."""
+    from . import geometry as geo
+    return [k for k in range(ph.n) if k != i and geo.inside_footprint(ph, i, ph.obj_pos(k)[:2])]
+
+
 def _setup(rig, i: int, z: float, yaw: float | None = None):
     """Up to tcp height ``z`` as the hand is (fingers around a part stay open), then fingers closed and
     the hand's long axis along the hinge (its 20 mm side faces the lid's arc).  What rests in the
     object (a part just released into it) may be touched on the way."""
     ph = rig.ph
-    allowed = rig.allowed(i, *riders(ph, i))
+    allowed = rig.allowed(i, *inside(ph, i))
     p = ph.tcp_pos()
     if p[2] < z:
-        rig.line([p[0], p[1], z], allowed=allowed, step=0.06)
+        rig.line([p[0], p[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
     rig.turn(ph.obj_yaw(i) + math.pi / 2 if yaw is None else yaw, allowed=allowed)
     return allowed, ik_mod.down_mat(rig.yaw)
@@ -109,7 +119,8 @@ def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float
             th = ph.lid_angle(i)
             if sign * (th - goal) >= 0:
                 break
-            a = a + sign * STEP_RAD * (k >= PRESS_STEPS)  # press first, then carry the lid along
+            slow = 0.5 if abs(th - math.pi / 2) < 0.35 else 1.0  # gently over the vertical
+            a = a + sign * STEP_RAD * slow * (k >= PRESS_STEPS)  # press first, then carry the lid along
             a = th + sign * min(max(sign * (a - th), 0.0), lag)
             rig.go(target(lid_of(ph, i), a), mat, speed=PUSH_SPEED, allowed=allowed, settle=1, tol=None)
     finally:
@@ -125,16 +136,16 @@ def _hover(rig, i: int, mat, allowed, high: float) -> None:
     z = c[2] + ph.height[i] + HOVER
     p = ph.tcp_pos()
     if p[2] < high:
-        rig.line([p[0], p[1], high], allowed=allowed, step=0.06, mat=mat)
+        rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
     ph.set_fingers(0.04)
-    rig.line([c[0], c[1], z], allowed=allowed, step=0.06, mat=mat)
+    rig.line([c[0], c[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
 
 
 def lever_tip(lid: Lid, theta: float, side: float) -> np.ndarray:
     """World point on the top of the thumb lever's tip (side +1: the object's +y end of the hinge)."""
     c, s = math.cos(objects_mod.LEVER_RAD), math.sin(objects_mod.LEVER_RAD)
-    u, w = -c * objects_mod.LEVER_M + 0.002 * s, s * objects_mod.LEVER_M + 0.002 * c
+    u, w = -c * lid.lever_len + 0.002 * s, s * lid.lever_len + 0.002 * c
     return lid_point(lid, theta, u, w) + side * lid.lever_y * _ey(lid)
 
 
@@ -157,14 +168,14 @@ def _lever_side(rig, i: int, lid: Lid) -> float:
 def rod_on_lever(lid: Lid, theta: float, side: float) -> np.ndarray:
     """tcp pressing the lever tip with the closed fingers' bottom face (their long side along the lid)."""
     tip = lever_tip(lid, theta, side)
-    return tip + (ROD_LONG - 0.003) * -lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
+    return tip + (ROD_LONG - LEVER_OVERLAP) * -lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
 
 
 def push_open(rig, i: int) -> float:
     """The fingertips press a thumb lever's tip down round the hinge until the lid passes OPEN_GOAL."""
     ph = rig.ph
     lid = lid_of(ph, i)
-    high = lid.hinge[2] + objects_mod.LEVER_M + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
+    high = lid.hinge[2] + lid.lever_len + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
     allowed, _ = _setup(rig, i, high, ph.obj_yaw(i))
     mat = ik_mod.down_mat(rig.yaw)
     side = _lever_side(rig, i, lid)
@@ -175,7 +186,7 @@ def push_open(rig, i: int) -> float:
                  mat, allowed, LAG)
     p = ph.tcp_pos()
     rig.line(p + [0.0, 0.0, 0.03], allowed=allowed, step=0.04, mat=mat)  # off the lever; the lid settles
-    rig.tick(20, allowed)
+    rig.tick(10, allowed)
     _hover(rig, i, mat, allowed, over_lid(lid))
     return th
 
@@ -208,6 +219,14 @@ def push_closed(rig, i: int) -> float:
     rig.tick(60, allowed)
     _hover(rig, i, mat, allowed, high)
     return th
+
+
+def clear_of_lid(rig, j: int) -> None:
+    """Over container j with its lid open, turn the hand (20 cm along the fingers' closing axis)
+    parallel to the hinge, so lowering into j keeps it clear of the lid standing at the hinge."""
+    ph = rig.ph
+    if ph.twin.objects[j].lid_hinge and ph.lid_angle(j) > OPEN_RAD:
+        rig.turn(ph.obj_yaw(j) + math.pi / 2, allowed=rig.allowed())
 
 
 def _lid(rig) -> int:

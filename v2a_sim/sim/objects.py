@@ -6,7 +6,7 @@ yaw, with a visual mesh geom ``obj<i>_visual`` and convex collision hulls
 split over the root and its parts, never a uniform density.  Parts, by
 category affordance (children, so they never collide with their own object):
 - lid    ``obj<i>_lid`` on hinge ``obj<i>_lid_hinge`` (axis -y at the -x rim,
-  0 = closed, up to 1.9 rad open) with a knob on top and a tab standing on its free edge;
+  0 = closed, up to LID_OPEN_RAD open) with a knob, a tab on its free edge and two thumb levers;
 - button ``obj<i>_button`` on slide ``obj<i>_button_slide`` (spring, 10 mm
   travel, switched on past BUTTON_ON_M);
 - liquid ``obj<i>_liquid`` (visual cylinder, empty: zero height and mass; see
@@ -26,11 +26,17 @@ from . import materials, procedural
 LID_FRACTION, RATTLE_FRACTION, BUTTON_KG = 0.10, 0.05, 0.005
 # The lid's working parts for a fingertip (a pointing-down hand can only press down or sideways):
 # a tab standing on the free edge (thickness, width, height), pushed back over the vertical to close
-# it; and a thumb lever beside each end of the hinge, LEVER_M long, rising at LEVER_RAD behind the
-# hinge LEVER_GAP_M beyond the lid's side: pressing its tip down turns the lid open.  The levers only
-# meet the arm (contype 0, conaffinity 2), so they never push a neighbour the footprint allows.
+# it; and a thumb lever beside each end of the hinge, rising at LEVER_RAD behind it: pressing its tip
+# down turns the lid open.  A lever is at most LEVER_M long (less on a low object, so its tip stays
+# above the table when the lid is open) and stands LEVER_GAP_M beyond the lid's side, where the
+# wrist clears a tall lid standing at the hinge (LEVER_GAP_LOW_M for a lid short enough that the hand
+# passes above it).  The levers only meet the arm (contype 0, conaffinity 2), so they never push a
+# neighbour the footprint allows.
 TAB_T, TAB_W, TAB_H = 0.004, 0.024, 0.012
-LEVER_M, LEVER_RAD, LEVER_GAP_M, LEVER_W = 0.035, math.pi / 4, 0.046, 0.016
+LID_OPEN_RAD = 1.85  # the open lid's stop, 16 degrees past the vertical
+LID_DAMPING_S = 0.25  # hinge damping over the lid's weight torque (s): a lid falls at most ~4 rad/s
+LEVER_M, LEVER_RAD, LEVER_W = 0.05, math.pi / 6, 0.016
+LEVER_GAP_M, LEVER_GAP_LOW_M, LOW_LID_M = 0.046, 0.020, 0.065
 LEVER_RGBA = (0.12, 0.12, 0.12, 1.0)
 BUTTON_TRAVEL_M, BUTTON_ON_M = 0.010, 0.006
 LIQUID_RGBA = (0.25, 0.45, 0.95, 0.7)
@@ -102,8 +108,8 @@ def _add_lid(spec, body, obj, name, mat, mass, meshes):
     boxy = obj.category == "food_box" and obj.shape != "cylindrical"
     hx, hy = (ex / 2, ey / 2) if boxy else (top_radius(obj, meshes),) * 2
     b = body.add_body(name=f"{name}_lid", pos=[-hx, 0, ez - t])
-    b.add_joint(name=f"{name}_lid_hinge", type=_jt("HINGE"), axis=[0, -1, 0], range=[0, 1.9],
-                damping=0.02, armature=0.0005)
+    b.add_joint(name=f"{name}_lid_hinge", type=_jt("HINGE"), axis=[0, -1, 0], range=[0, LID_OPEN_RAD],
+                damping=max(LID_DAMPING_S * mass * 9.81 * hx, 0.002), armature=0.0005)
     shape = dict(size=[hx, hy, t / 2]) if boxy else dict(type=_gt("CYLINDER"), size=[hx, t / 2, 0])
     for cls, suffix, extra in ((spec.find_default("visual"), "visual", dict(material=mat)),
                                (spec.find_default("collision"), "collision", _collision_kw(obj))):
@@ -112,29 +118,30 @@ def _add_lid(spec, body, obj, name, mat, mass, meshes):
               pos=[hx, 0, t + 0.006], **extra)
         _geom(b, cls, name=f"{name}_lid_tab_{suffix}", size=[TAB_T / 2, TAB_W / 2, TAB_H / 2],
               pos=[2 * hx - TAB_T / 2, 0, t + TAB_H / 2], **extra)
-    _add_levers(spec, b, name, hy)
+    _add_levers(spec, b, name, hx, hy, ez - t, _collision_kw(obj))
     _set_mass(b, mass, 2 * hx, 2 * hy, t, t / 2)
     b.ipos = [hx, 0, t / 2]
     return f"{name}_lid_hinge"
 
 
-def lever_y(hy: float) -> float:
-    """Distance of each thumb lever from the hinge's middle, for a lid of half width ``hy``."""
-    return hy + LEVER_GAP_M
+def lever_size(hx: float, hy: float, hinge_z: float) -> tuple:
+    """(length, distance from the hinge's middle) of the thumb levers of a lid (half sizes hx, hy)."""
+    gap = LEVER_GAP_LOW_M if 2 * hx < LOW_LID_M else LEVER_GAP_M
+    return float(np.clip(0.8 * hinge_z, 0.02, LEVER_M)), hy + gap
 
 
-def _add_levers(spec, b, name, hy) -> None:
+def _add_levers(spec, b, name, hx, hy, hinge_z, contact) -> None:
     c, s = math.cos(LEVER_RAD), math.sin(LEVER_RAD)
     phi = math.pi + LEVER_RAD  # the box's x axis along (-cos, 0, sin): back from the hinge and up
     quat = [math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0]
-    y = lever_y(hy)
+    length, y = lever_size(hx, hy, hinge_z)
     _geom(b, spec.find_default("visual"), name=f"{name}_lid_axle_visual", size=[0.0025, y, 0.0025],
           rgba=LEVER_RGBA)
     for side, tag in ((1.0, "l"), (-1.0, "r")):
-        pos = [-c * LEVER_M / 2, side * y, s * LEVER_M / 2]
+        pos = [-c * length / 2, side * y, s * length / 2]
         for cls, suffix in ((spec.find_default("visual"), "visual"), (spec.find_default("collision"), "collision")):
-            kw = dict(rgba=LEVER_RGBA) if suffix == "visual" else dict(contype=0, conaffinity=2)
-            _geom(b, cls, name=f"{name}_lid_lever_{tag}_{suffix}", size=[LEVER_M / 2, LEVER_W / 2, 0.002],
+            kw = dict(rgba=LEVER_RGBA) if suffix == "visual" else dict(contact, contype=0, conaffinity=2, priority=2)
+            _geom(b, cls, name=f"{name}_lid_lever_{tag}_{suffix}", size=[length / 2, LEVER_W / 2, 0.002],
                   pos=pos, quat=quat, **kw)
 
 
