@@ -41,7 +41,9 @@ def smooth(s: float) -> float:
 class Rig:
     def __init__(self, physics: Physics, recorder=None):
         self.ph = physics
-        self.ik = ik_mod.IK(physics)
+        self.ik = physics.__dict__.get("_ik")  # one IK (and its scratch MjData, ~1 ms to allocate) per twin
+        if self.ik is None:
+            self.ik = physics._ik = ik_mod.IK(physics)
         m = physics.model
         self._lead = -m.actuator_biasprm[physics.arm_act, 2] / m.actuator_gainprm[physics.arm_act, 0]  # kv/kp
         self.recorder = recorder
@@ -175,12 +177,15 @@ class Rig:
         leaves up to its tolerance between that and ``pos``).
         """
         pos = self.ik.fk(self.q)[0]
-        err = float(np.linalg.norm(self.ph.tcp_pos() - pos))
+        tcp = self.ph.data.site_xpos[self.ph.tcp]  # a live view
+        e = tcp - pos
+        err = math.sqrt(e.dot(e))  # np.linalg.norm to the bit, without its wrapper
         for _ in range(most):
             if err < tol:
                 break
             self.tick(1, allowed, watch)
-            err = float(np.linalg.norm(self.ph.tcp_pos() - pos))
+            e = tcp - pos
+            err = math.sqrt(e.dot(e))
         return err
 
     def line(self, pos, speed: float = SLOW, allowed=frozenset(), watch=True, step: float = 0.03, mat=None) -> None:
