@@ -58,3 +58,68 @@ def test_top_heights_of_a_box():
     v, f = procedural.box(-0.05, 0.05, -0.02, 0.02, 0.0, 0.1)
     hz = objects.top_heights([meshes.Part(v, f)], [(0, 0), (0.049, 0.019), (0.06, 0), (0, 0.03)])
     assert np.allclose(hz, [0.1, 0.1, -1, -1])
+
+
+def _plan(rec, task, targets, params=None):
+    from engine import planner
+    from engine.scene import from_record
+    from engine.world import World
+    r = planner.solve(World(from_record(rec)), task, targets, params or {})
+    assert r.plan, r.reason
+    return r.plan
+
+
+def _run(rec, task, targets, params=None, plan=None):
+    plan = plan or _plan(rec, task, targets, params)
+    r = rollout(rec, task, targets, params or {}, plan)
+    assert r["symbolic"]["success"], r["symbolic"]
+    return r
+
+
+def test_roughness_slide_follows_a_plate_and_reads_its_friction():
+    """The slide is force-guided: on a plate's dish it keeps contact; the ratio is the material's mu."""
+    rec = scene(("plate1", 0.5, 0.0, 0.0))
+    r = _run(rec, "measure_roughness", [0])
+    assert r["physical"]["success"], r["physical"]
+    got = [s["roughness"] for s in r["steps"] if "roughness" in s]
+    assert got and abs(got[0] - new(rec).scene.objects[0].aff.roughness) < 0.05
+
+
+def test_pushing_a_tall_glass_slides_it_upright():
+    """A glass taller than the hand's clearance is pushed with the hand pitched, fingertips forward,
+    so the hand body does not shove its upper part over."""
+    r = _run(scene(("glass2", 0.42, 0.1, 0.0)), "push_dir", [0], {"direction": "front"})
+    assert r["physical"]["success"], r["physical"]
+
+
+def test_a_rim_held_bowl_is_stacked_centred_on_a_smaller_one():
+    rec = scene(("bowl2", 0.45, 0.15, 0.0, "large"), ("bowl2", 0.45, -0.15, 0.0, "small"))
+    r = _run(rec, "stack", [0, 1])
+    assert r["physical"]["success"], r["physical"]
+
+
+def test_a_mug_is_set_down_on_a_board_not_dropped():
+    """The guarded descent finds the board by a force step, not by the reading's drift while moving."""
+    rec = scene(("mug2", 0.35, -0.25, 0.5), ("chopping_board1", 0.4, 0.05, 0.0, "large"))
+    r = _run(rec, "stack", [0, 1])
+    assert r["physical"]["success"], r["physical"]
+    assert ["shattered", 0] not in r["facts"]["events"]
+
+
+def test_lowering_next_to_a_tall_appliance_keeps_the_wrist_off_it():
+    """The approach yaw is checked kinematically, every link: the wrist clears a coffee maker."""
+    rec = scene(("knife1", 0.599, 0.143, 0.0), ("coffee_maker1", 0.4015, 0.1996, 1.2))
+    r = _run(rec, "measure_weight", [0])
+    assert r["physical"]["success"], r["physical"]
+
+
+def test_tilted_push_is_deterministic():
+    from v2a_sim.control.rollout import physical
+    rec = scene(("glass2", 0.42, 0.1, 0.0), ("soda_can", 0.6, 0.2, 0.0))
+    plan = _plan(rec, "push_dir", [0], {"direction": "front"})
+    finals = []
+    for _ in range(2):
+        ph = new(rec)
+        physical(ph, plan, "push_dir", [0], {"direction": "front"})
+        finals.append(ph.data.qpos.copy())
+    assert np.max(np.abs(finals[0] - finals[1])) < 1e-9

@@ -24,6 +24,7 @@ SOFT_N, HARD_N = 18.0, 70.0
 CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
+FLIP_TRIES = 6  # reachable flip poses tried for one whose path is clear of the other objects
 HOLD_N, HOLD_RAMP = 36.0, 10  # suction pull once sealed (the cup's full 36 N), reached over 10 ticks
 
 
@@ -215,7 +216,7 @@ def _flip_plan(rig, tilts, over: int) -> tuple:
     """
     ph = rig.ph
     p0 = ph.tcp_pos()
-    shifts = [np.zeros(3)]
+    shifts, found = [np.zeros(3)], []
     if over < 0:
         toward = np.array([0.45, 0.0]) - p0[:2]
         n = float(np.linalg.norm(toward))
@@ -232,9 +233,24 @@ def _flip_plan(rig, tilts, over: int) -> tuple:
         for dz in sorted((0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.2), key=lambda v: (p1[2] + v < zmin, v)):
             for dyaw in (0.0, math.pi / 2, -math.pi / 2):
                 for sign in (1.0, -1.0):
-                    if _reachable(rig, p1 + [0, 0, dz], tilts, sign, rig.yaw + dyaw):
-                        return p1 + [0, 0, dz], sign, rig.yaw + dyaw
+                    p, yaw = p1 + [0, 0, dz], rig.yaw + dyaw
+                    if _reachable(rig, p, tilts, sign, yaw):
+                        found.append((p, sign, yaw))
+                        if _flip_clear(rig, p0, p, tilts, sign, yaw) or len(found) >= FLIP_TRIES:
+                            return found[0] if len(found) >= FLIP_TRIES else found[-1]
+    if found:
+        return found[0]
     raise PhysFail("unreachable", f"no pose near {np.round(p0, 2).tolist()} allows a wrist half turn")
+
+
+def _flip_clear(rig, p0, p, tilts, sign, yaw) -> bool:
+    """The rise to ``p``, the turn to ``yaw`` and the half turn keep every link off the other
+    objects (a kinematic check of the IK path; the held object itself is not checked)."""
+    from .moves import path_hits
+    down = ik_mod.down_mat(rig.yaw)
+    poses = [(p0 + (p - p0) * t, down) for t in (0.5, 1.0)] + [(p, ik_mod.down_mat(yaw))]
+    poses += [(p, ik_mod.down_mat(yaw, sign * t, "x")) for t in tilts]
+    return path_hits(rig, poses, rig.allowed()) == set()
 
 
 def _reachable(rig, p, tilts, sign, yaw) -> bool:

@@ -8,6 +8,7 @@ went wrong physically.  Preconditions are read from the simulated state
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -24,6 +25,7 @@ WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
 HOVER = 0.015  # fingertips above an object's top when not straddling it
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
 HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
+TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch the hand (see _push_pose)
 
 
 def controller(op: str):
@@ -248,8 +250,6 @@ def lower_held(rig, j: int) -> float:
         c = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
         c = c + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])  # the held object's centre over c (a rim grip holds it off the tcp)
         rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
-        from .lids import clear_of_lid  # lid hook: the hand's long side along an open lid's hinge
-        clear_of_lid(rig, j)
     bottom = placement_bottom(rig, j)
     goal = bottom + rig.hold_dz
     rig.tick(6, rig.allowed())
@@ -311,56 +311,84 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
 
 
 def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
-    """(yaw, fingertip height) of a push whose poses IK reaches with every link clear of the other
-    objects (a kinematic check down to the push height and along the stroke): the low push height
-    first, then one nearer the object's top, so the hand body passes over low neighbours; the
-    cheap geometric choice when none is clear."""
+    """(yaw, fingertip height, hand tilt) of a push whose poses IK reaches with every link clear of
+    the other objects (a kinematic check down to the push height and along the stroke): the low
+    push height first, then one nearer the object's top, so the hand body passes over low
+    neighbours; the cheap geometric choice when none is clear.
+
+    The hand body is 5 cm wide, 1.5 cm wider than the closed fingers, and starts 4.5 cm above the
+    tcp: on an object taller than ``TALL_M`` it would push the upper part and tip a glass over.
+    There the hand pitches ``PUSH_TILT`` about the finger axis, fingertips forward, which puts the
+    hand body behind the fingers' face.
+    """
     ph = rig.ph
     h = ph.height[i]
     zp = max(0.0105, min(h / 2.0, 0.035))  # thin parts: fingertips 0.5 mm above the table
     heights = [zp] + ([min(h - 0.008, zp + 0.03)] if h - 0.008 > zp + 0.01 else [])
-    yaws = _push_yaws(ph, i, start, u, ride)
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi / 2) % math.pi - math.pi / 2  # noqa: E731  (as rig.turn)
+    yaws = [v for y in _push_yaws(ph, i, start, u, ride) for v in (near(y), near(y) + math.pi)]
+    p0 = ph.tcp_pos()[:2]
+    over = [(*(p0 + (start - p0) * t), zt) for t in np.linspace(0.0, 1.0, 3)][:-1]
     for z in heights:
         stroke = [(*(start + u * t), z) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
         drop = [(start[0], start[1], zz) for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
+        drop = over + drop  # from where the hand turns, across to the start, down, and along
         for y in yaws:
-            if arm_hits(rig, drop + stroke[1:], y, allowed, fingers=0.0) == set():
-                return y, z
-    return yaws[0], zp
+            tilt = _push_tilt(y, u) if h >= TALL_M else 0.0
+            if arm_hits(rig, drop + stroke[1:], y, allowed, fingers=0.0, tilt=tilt) == set():
+                return y, z, tilt
+    return yaws[0], zp, 0.0
 
 
-_POSE_DATA: dict = {}
+def _push_tilt(yaw: float, u) -> float:
+    """Pitch about the finger axis that points the fingertips along the push (0 when the fingers
+    lie along it: the tilt would turn them sideways)."""
+    xu = -math.sin(yaw) * u[0] + math.cos(yaw) * u[1]  # the hand's x axis against the push
+    return math.copysign(PUSH_TILT, xu) if abs(xu) > 0.7 else 0.0
 
 
-def arm_hits(rig, points, yaw: float, allowed, fingers: float | None = None):
-    """Objects outside ``allowed`` the arm would touch at the IK poses for ``points`` (a
-    kinematic check on a scratch copy of the state: every link, not only the hand), or None
-    when a pose is out of reach."""
+_POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
+
+
+def arm_hits(rig, points, yaw: float, allowed, fingers: float | None = None, tilt: float = 0.0):
+    """Objects outside ``allowed`` the arm would touch moving through the IK poses for ``points``
+    at ``yaw`` (hand pitched by ``tilt`` about the finger axis), or None when a pose is out of
+    reach; see :func:`path_hits`."""
+    from . import ik as ik_mod
+    mat = ik_mod.down_mat(yaw, tilt, "y") if tilt else ik_mod.down_mat(yaw)
+    return path_hits(rig, [(p, mat) for p in points], allowed, fingers)
+
+
+def path_hits(rig, poses, allowed, fingers: float | None = None):
+    """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
+    orientation) pairs): a kinematic check on a scratch copy of the state, every link, with the
+    joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
+    it; None when a pose is out of reach."""
     import mujoco
     from . import ik as ik_mod
     ph = rig.ph
-    pd = _POSE_DATA.get(id(ph))
-    if pd is None or pd[0] is not ph:
-        pd = _POSE_DATA[id(ph)] = (ph, mujoco.MjData(ph.model))
-    d = pd[1]
-    q, hits = rig.q, set()
-    for p in points:
-        r = rig.ik.solve(p, ik_mod.down_mat(yaw), q)
+    d = _POSE_DATA.get(ph)
+    if d is None:
+        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    q, hits = np.asarray(rig.q, float), set()
+    d.qpos[:] = ph.data.qpos
+    if fingers is not None:
+        d.qpos[ph.finger_qadr] = fingers / 2
+    for p, mat in poses:
+        r = rig.ik.solve(p, mat, q)
         if not r.ok:
-            r = rig.ik.solve(p, ik_mod.down_mat(yaw), ik_mod.REST)
+            r = rig.ik.solve(p, mat, ik_mod.REST)
             if not r.ok:
                 return None
-        q = r.q
-        d.qpos[:] = ph.data.qpos
-        d.qpos[ph.arm_qadr] = q
-        if fingers is not None:
-            d.qpos[ph.finger_qadr] = fingers / 2
-        mujoco.mj_fwdPosition(ph.model, d)
-        pair = ph.arm_pair
-        for g1, g2 in d.contact.geom[:d.ncon]:
-            k = int(pair[g1, g2])
-            if k >= 0 and k not in allowed:
-                hits.add(k)
+        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
+        for t in np.arange(1, n + 1) / n:
+            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
+            mujoco.mj_fwdPosition(ph.model, d)
+            for g1, g2 in d.contact.geom[:d.ncon]:
+                k = int(ph.arm_pair[g1, g2])
+                if k >= 0 and k not in allowed:
+                    hits.add(k)
+        q = np.asarray(r.q, float)
     return hits
 
 
@@ -385,16 +413,18 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     zt = max(c0[2] + h + 0.03, ph.tcp_pos()[2])
     rig.line([*ph.tcp_pos()[:2], zt], allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
-    yaw, zp = _push_pose(rig, i, start, u, ride, allowed, zt)
-    rig.turn(yaw, allowed=allowed)
-    rig.line([start[0], start[1], zt], allowed=allowed, step=0.06)
-    rig.line([start[0], start[1], zp], allowed=allowed, step=0.06)
+    from . import ik as ik_mod
+    yaw, zp, tilt = _push_pose(rig, i, start, u, ride, allowed, zt)
+    rig.turn(yaw, allowed=allowed, exact=True)
+    mat = ik_mod.down_mat(rig.yaw, tilt, "y") if tilt else None
+    rig.line([start[0], start[1], zt], allowed=allowed, step=0.06, mat=mat)
+    rig.line([start[0], start[1], zp], allowed=allowed, step=0.06, mat=mat)
     for k in range(1, 13):  # closed loop: push until the object has gone one step
         along = float((ph.obj_pos(i)[:2] - c0[:2]) @ u)
         if along >= STEP - 0.004:
             break
         hand = start + u * min(PUSH_GAP + STEP * k / 8, PUSH_GAP + STEP + 0.02)
-        rig.go([hand[0], hand[1], zp], speed=0.15, allowed=allowed, settle=3, tol=None)
+        rig.go([hand[0], hand[1], zp], mat, speed=0.15, allowed=allowed, settle=3, tol=None)
         hit = ph.object_touches(i) - {-2} - ride
         if hit:
             raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
