@@ -33,7 +33,7 @@ from .moves import HOVER, controller
 from .rig import PhysFail
 
 OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open / closed
-OPEN_GOAL, CLOSE_GOAL = 1.70, 1.30  # push until the hinge reads this; gravity does the rest
+OPEN_GOAL, CLOSE_GOAL = 1.78, 1.30  # push until the hinge reads this (the open stop is 1.85)
 PRESS_STEPS = 3  # steps pressing the face before the rod moves along the arc
 STEP_RAD = 0.08  # the commanded angle's advance per control step (about 1 rad/s)
 DEPTH = 0.002  # how far inside the pushed face the rod is commanded (the push)
@@ -46,6 +46,7 @@ TIP_BELOW_TCP = 0.009  # fingertips below the tcp
 FREE_SPEED = 0.8  # m/s of the hand's moves clear of the lid
 CLEAR = 0.03  # the rod's clearance above the lid and tab when it moves over them
 PUSH_SPEED = 0.15  # m/s of the rod while it turns a lid
+HOLD_TICKS = 12  # ticks the rod keeps the lever down at the end of an opening
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 
 
@@ -101,8 +102,22 @@ def _setup(rig, i: int, z: float, yaw: float | None = None):
     if p[2] < z:
         rig.line([p[0], p[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
-    rig.turn(ph.obj_yaw(i) + math.pi / 2 if yaw is None else yaw, allowed=allowed)
+    turn_to(rig, ph.obj_yaw(i) + math.pi / 2 if yaw is None else yaw, allowed)
     return allowed, ik_mod.down_mat(rig.yaw)
+
+
+def turn_to(rig, yaw: float, allowed) -> bool:
+    """Turn the hand (pointing down, where it is) to finger yaw ``yaw`` or ``yaw + pi``, whichever
+    IK reaches, the nearer first; stays as it is (False) when neither does."""
+    p = rig.ph.tcp_pos()
+    cands = sorted((yaw, yaw + math.pi), key=lambda y: abs((y - rig.yaw + math.pi) % (2 * math.pi) - math.pi))
+    for y in cands:
+        y = rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi
+        mat = ik_mod.down_mat(y)
+        if any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)):
+            rig.turn(y, allowed=allowed, exact=True)
+            return True
+    return False
 
 
 def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float:
@@ -138,8 +153,9 @@ def _hover(rig, i: int, mat, allowed, high: float) -> None:
     if p[2] < high:
         rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
+    turn_to(rig, ph.obj_yaw(i) + math.pi / 2, allowed)  # the hand's long side along the hinge
     ph.set_fingers(0.04)
-    rig.line([c[0], c[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
+    rig.line([c[0], c[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=ik_mod.down_mat(rig.yaw))
 
 
 def lever_tip(lid: Lid, theta: float, side: float) -> np.ndarray:
@@ -168,7 +184,8 @@ def _lever_side(rig, i: int, lid: Lid) -> float:
 def rod_on_lever(lid: Lid, theta: float, side: float) -> np.ndarray:
     """tcp pressing the lever tip with the closed fingers' bottom face (their long side along the lid)."""
     tip = lever_tip(lid, theta, side)
-    return tip + (ROD_LONG - LEVER_OVERLAP) * -lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
+    overlap = min(LEVER_OVERLAP, 0.3 * lid.lever_len)  # the fingertips stay behind the hinge
+    return tip + (ROD_LONG - overlap) * -lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
 
 
 def push_open(rig, i: int) -> float:
@@ -184,9 +201,9 @@ def push_open(rig, i: int) -> float:
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
     th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side) - [0.0, 0.0, DEPTH],
                  mat, allowed, LAG)
+    rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
-    rig.line(p + [0.0, 0.0, 0.03], allowed=allowed, step=0.04, mat=mat)  # off the lever; the lid settles
-    rig.tick(10, allowed)
+    rig.line(p + [0.0, 0.0, 0.03], speed=0.2, allowed=allowed, step=0.03, mat=mat)  # off the lever
     _hover(rig, i, mat, allowed, over_lid(lid))
     return th
 
@@ -226,7 +243,7 @@ def clear_of_lid(rig, j: int) -> None:
     parallel to the hinge, so lowering into j keeps it clear of the lid standing at the hinge."""
     ph = rig.ph
     if ph.twin.objects[j].lid_hinge and ph.lid_angle(j) > OPEN_RAD:
-        rig.turn(ph.obj_yaw(j) + math.pi / 2, allowed=rig.allowed())
+        turn_to(rig, ph.obj_yaw(j) + math.pi / 2, rig.allowed())
 
 
 def _lid(rig) -> int:
