@@ -83,7 +83,8 @@ DONE = {
     "shatter": lambda r, t, p: ("shattered", t[0]) in r.events,
     "check_moving_parts": lambda r, t, p: event(r, "shaken", t[0]),
     "check_other_side": lambda r, t, p: event(r, "flipped", t[0]),
-    "pick_up_move_dir": lambda r, t, p: held_up(r, t[0]) and _near(r.ph.tcp_pos(), _shift(r, t[0], p["direction"])),
+    # the object, not the tcp, one step from where it stood (a rim grip holds a bowl 4 cm off the tcp)
+    "pick_up_move_dir": lambda r, t, p: held_up(r, t[0]) and _near(r.ph.obj_pos(t[0]), _shift(r, t[0], p["direction"])),
     "pick_up_move_over": lambda r, t, p: held_up(r, t[0]) and geo.inside_footprint(r.ph, t[1], r.ph.tcp_pos()[:2], 0.01),
     "push_dir": lambda r, t, p: slid(r, t[0]) and _near(r.ph.obj_pos(t[0]), _shift(r, t[0], p["direction"])),
     "push_towards": lambda r, t, p: _closer(r, t[0], t[1]),
