@@ -6,7 +6,7 @@ from typing import NamedTuple
 from . import tasks as tasks_mod
 from .errors import ParseError
 from .primitives import PRIMITIVES, Fail
-from .tokens import INVALID, parse_token, split
+from .tokens import INVALID, parse_token, split, vocabulary
 from .world import State, World
 
 
@@ -54,11 +54,12 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
             return _judge_invalid(w, t, targets, params)
         if not toks:
             raise ParseError("the plan is empty; write INVALID for an impossible instruction")
-        ops = parse_tokens(toks, w.n)
+        if not _all_known(w, toks):
+            parse_tokens(toks, w.n)  # raises, naming the first bad token
     except ParseError as e:
         return Verdict(False, False, "parse", e.position if e.position >= 0 else None,
                        e.token or None, str(e), None)
-    s, k, fail = _walk(w, toks, ops)
+    s, k, fail = _walk(w, toks)
     if fail is not None:
         return Verdict(False, False, fail.code, k, toks[k], fail, s)
     if t is None:
@@ -68,20 +69,32 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
 
 
 TRIE_LIMIT = 200_000  # memoised steps per world
+_VOCAB: dict = {}  # n -> frozenset of every valid token of an n-object scene (INVALID aside)
 
 
-def _walk(w: World, toks, ops) -> tuple:
+def _all_known(w: World, toks) -> bool:
+    """Whether every token is a valid token of this scene (one set operation)."""
+    vocab = _VOCAB.get(w.n)
+    if vocab is None:
+        vocab = _VOCAB[w.n] = frozenset(vocabulary(w.n)[:-1])
+    try:
+        return vocab.issuperset(toks)
+    except TypeError:  # an unhashable "token": let the parser name it
+        return False
+
+
+def _walk(w: World, toks) -> tuple:
     """run() through the world's prefix trie: plans sharing a prefix share its steps.
 
-    Each trie entry is (state after the step, children, Fail or None); every
-    primitive is a pure function of (world, state, argument), so a memoised
-    step is exactly the step recomputed.
+    ``toks`` are valid tokens of the scene. Each trie entry is (state after the
+    step, children, Fail or None); every primitive is a pure function of
+    (world, state, argument), so a memoised step is exactly the step recomputed.
     """
     node, s = w.trie, w.initial
     for k, tok in enumerate(toks):
         e = node.get(tok)
         if e is None:
-            op, arg, _ = ops[k]
+            op, arg = _op_of(tok)
             try:
                 e = (PRIMITIVES[op](w, s, arg), {}, None)
             except Fail as f:
@@ -94,6 +107,11 @@ def _walk(w: World, toks, ops) -> tuple:
             return s, k, e[2]
         s, node = e[0], e[1]
     return s, len(toks), None
+
+
+def _op_of(tok: str) -> tuple:
+    hit = _PARSED.get(tok)
+    return hit[:2] if hit is not None else parse_token(tok)
 
 
 _PARSED: dict = {}

@@ -121,3 +121,133 @@ def gap(a: Poly, b: Poly) -> float:
                     best = d
     return best
 
+
+
+# ---------------------------------------------------------------- precomputed footprints
+# A footprint for repeated gap queries is a list [poly, frame or None, disc, box, axes,
+# edges]; the last three are filled by fp_detail() when an exact gap is first needed:
+# box = (min x, max x, min y, max y), axes = (nx, ny, lo, hi) per edge normal with the
+# polygon's own projection range, edges = (x, y, dx, dy, squared length) per edge
+# (only for polygons without a frame). Every float here is the one rect(), frame(),
+# disc(), box_gap(), rect_gap() and gap() compute, by the same expressions in the same
+# order (tests/test_engine_geometry.py checks equality, not closeness): the footprint
+# only saves recomputing one side of a pair.
+
+
+def footprint(poly: Poly, frame_: tuple | None = None) -> list:
+    return [poly, frame_, disc(poly), None, None, None]
+
+
+def rect_footprint(x: float, y: float, yaw: float, ex: float, ey: float) -> list:
+    """footprint(rect(...), frame(...)) in one go."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    hx, hy = ex / 2.0, ey / 2.0
+    nx, ny = -hx, -hy
+    x0, y0 = x + c * nx - s * ny, y + s * nx + c * ny
+    x1, y1 = x + c * hx - s * ny, y + s * hx + c * ny
+    x2, y2 = x + c * hx - s * hy, y + s * hx + c * hy
+    x3, y3 = x + c * nx - s * hy, y + s * nx + c * hy
+    cx, cy = sum((x0, x1, x2, x3)) / 4, sum((y0, y1, y2, y3)) / 4
+    hyp = math.hypot
+    r = max(hyp(x0 - cx, y0 - cy), hyp(x1 - cx, y1 - cy), hyp(x2 - cx, y2 - cy), hyp(x3 - cx, y3 - cy))
+    return [((x0, y0), (x1, y1), (x2, y2), (x3, y3)), (x, y, c, s, hx, hy), (cx, cy, r), None, None, None]
+
+
+def fp_detail(f: list) -> list:
+    if f[3] is None:
+        poly = f[0]
+        if len(poly) == 4:
+            f[3], f[4] = _box4(poly), _axes4(poly)
+        else:
+            xs, ys = [p[0] for p in poly], [p[1] for p in poly]
+            n, axes = len(poly), []
+            for i in range(n):
+                x1, y1 = poly[i]
+                x2, y2 = poly[(i + 1) % n]
+                nx, ny = y2 - y1, x1 - x2
+                proj = [nx * x + ny * y for x, y in poly]
+                axes.append((nx, ny, min(proj), max(proj)))
+            f[3], f[4] = (min(xs), max(xs), min(ys), max(ys)), axes
+    return f
+
+
+def _box4(poly: Poly) -> tuple:
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = poly
+    return (min(x0, x1, x2, x3), max(x0, x1, x2, x3), min(y0, y1, y2, y3), max(y0, y1, y2, y3))
+
+
+def _axes4(poly: Poly) -> tuple:
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = poly
+    out = []
+    for nx, ny in ((y1 - y0, x0 - x1), (y2 - y1, x1 - x2), (y3 - y2, x2 - x3), (y0 - y3, x3 - x0)):
+        p0, p1, p2, p3 = nx * x0 + ny * y0, nx * x1 + ny * y1, nx * x2 + ny * y2, nx * x3 + ny * y3
+        out.append((nx, ny, min(p0, p1, p2, p3), max(p0, p1, p2, p3)))
+    return out
+
+
+def _edge(a, b) -> tuple:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    return (a[0], a[1], dx, dy, dx * dx + dy * dy)
+
+
+def fp_box_gap(a: list, b: list) -> float:
+    """box_gap() of two footprints (fp_detail'ed)."""
+    a0, a1, a2, a3 = a[3]
+    b0, b1, b2, b3 = b[3]
+    dx = max(0.0, b0 - a1, a0 - b1)
+    dy = max(0.0, b2 - a3, a2 - b3)
+    return math.hypot(dx, dy)
+
+
+def fp_separated(a: list, b: list) -> bool:
+    """_separated() of two footprints; b is a rectangle."""
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = b[0]
+    for nx, ny, lo, hi in a[4]:
+        p0, p1, p2, p3 = nx * x0 + ny * y0, nx * x1 + ny * y1, nx * x2 + ny * y2, nx * x3 + ny * y3
+        if hi < min(p0, p1, p2, p3) or max(p0, p1, p2, p3) < lo:
+            return True
+    pa = a[0]
+    for nx, ny, lo, hi in b[4]:
+        proj = [nx * x + ny * y for x, y in pa]
+        if max(proj) < lo or hi < min(proj):
+            return True
+    return False
+
+
+def fp_gap(a: list, b: list) -> float:
+    """rect_gap() when both footprints carry a frame, else gap(); -1.0 when they touch."""
+    if not fp_separated(a, b):
+        return -1.0
+    fa, fb = a[1], b[1]
+    if fa is not None and fb is not None:
+        return min(_point_rect_min(a[0], fb), _point_rect_min(b[0], fa))
+    best, hypot = math.inf, math.hypot
+    for p, q in ((a[0], b[5] or fp_edges(b)), (b[0], a[5] or fp_edges(a))):
+        for px, py in p:
+            for ax, ay, dx, dy, L in q:
+                t = 0.0 if L == 0 else max(0.0, min(1.0, ((px - ax) * dx + (py - ay) * dy) / L))
+                d = hypot(px - ax - t * dx, py - ay - t * dy)
+                if d < best:
+                    best = d
+    return best
+
+
+def fp_edges(f: list) -> tuple:
+    if f[5] is None:
+        poly, n = f[0], len(f[0])
+        f[5] = tuple(_edge(poly[i], poly[(i + 1) % n]) for i in range(n))
+    return f[5]
+
+
+def _point_rect_min(poly: Poly, f: tuple) -> float:
+    """min(_point_rect(p, f) for p in poly)."""
+    cx, cy, c, s, hx, hy = f
+    hypot, m = math.hypot, math.inf
+    for px, py in poly:
+        dx, dy = px - cx, py - cy
+        lx = abs(c * dx + s * dy) - hx
+        ly = abs(c * dy - s * dx) - hy
+        d = hypot(lx if lx > 0.0 else 0.0, ly if ly > 0.0 else 0.0)
+        if d < m:
+            m = d
+    return m

@@ -6,7 +6,6 @@ A new primitive is one function and one ``@primitive`` line.
 """
 from __future__ import annotations
 
-from . import geometry as geo
 from .world import HOME, NONE, POINT, State, World, descendants, enclosing_closed, group, rot90
 
 PRIMITIVES: dict = {}
@@ -80,14 +79,13 @@ def _require_avoided(s: State, close, what: str) -> None:
         raise Fail("not_avoided", f"{what} passes close to object(s) {missing}; add {toks} first")
 
 
-def _close_to(w: World, s: State, key, poly, skip: frozenset, frame=None) -> tuple:
-    """(overlapping, close) objects around a footprint, ignoring ``skip``."""
+def _close_to(w: World, s: State, key, fp, skip: frozenset) -> tuple:
+    """(overlapping, close) objects around a footprint (memo key ``key``), ignoring ``skip``."""
     over, close = [], []
-    d = geo.disc(poly)
     for j in range(w.n):
         if j in skip:
             continue
-        g = w.gap(key, poly, d, j, s, frame)
+        g = w.gap(key, fp, j, s)
         if g < 0.0:
             over.append(j)
         elif g < w.clearance:
@@ -162,8 +160,8 @@ def _pushing(w: World, s: State, d: str, dx: float, dy: float) -> tuple:
     xy = (_snap(x + dx), _snap(y + dy))
     if not w.in_reach(xy):
         raise Fail("out_of_reach", f"pushing object {i} {d} leaves the workspace")
-    swept = w.swept(i, s.pos[i], s.yaw[i], dx, dy)
-    over, close = _close_to(w, s, ("sweep", i, s.pos[i], s.yaw[i], d), swept, group(s, i))
+    key = ("sweep", i, s.pos[i], s.yaw[i], d)
+    over, close = _close_to(w, s, key, w.fp_swept(i, s.pos[i], s.yaw[i], d), group(s, i))
     if over:
         raise Fail("blocked", f"object(s) {sorted(over)} stand in the way of pushing object {i} {d}")
     return close, xy, i
@@ -210,18 +208,16 @@ def _lowering(w: World, s: State) -> tuple:
             raise Fail("lid_closed", f"object {target} is inside object {c}, whose lid is closed")
         skip = group(s, target) | _held_group(s)
         xy, yaw = s.pos[target], s.yaw[target]
-        _, close = _close_to(w, s, ("at", target, xy, yaw), w.poly(target, xy, yaw), skip,
-                             w.frame(target, xy, yaw))
+        _, close = _close_to(w, s, (target, xy, yaw), w.fp(target, xy, yaw), skip)
         return close, f"lowering at object {target}"
     if s.arm == HOME:
         raise Fail("no_object", "the arm is at home; move over an object first")
     if s.held != NONE:
-        h, yaw = s.held, s.yaw[s.held]
-        key, poly, frame = ("pt", h, s.xy, yaw), w.poly(h, s.xy, yaw), w.frame(h, s.xy, yaw)
+        key = (s.held, s.xy, s.yaw[s.held])
+        fp = w.fp(*key)
     else:
-        key, poly = ("pt", -1, s.xy), geo.rect(s.xy[0], s.xy[1], 0.0, w.opening, w.opening)
-        frame = geo.frame(s.xy[0], s.xy[1], 0.0, w.opening, w.opening)
-    over, close = _close_to(w, s, key, poly, _held_group(s), frame)
+        key, fp = ("hand", s.xy), w.fp_hand(s.xy)
+    over, close = _close_to(w, s, key, fp, _held_group(s))
     if over:
         raise Fail("blocked", f"lowering here lands on object(s) {sorted(over)}")
     return close, "lowering here"
@@ -270,8 +266,8 @@ def release(w: World, s: State, _=None) -> State:
         rel = _placement(w, s, h, j, dropped=not s.down)
         return _land(w, s, h, j, s.facts | {(rel, h, j)}, arm=j)
     if not s.down:
-        over, _ = _close_to(w, s, ("pt", h, s.xy, s.yaw[h]), w.poly(h, s.xy, s.yaw[h]), _held_group(s),
-                            w.frame(h, s.xy, s.yaw[h]))
+        key = (h, s.xy, s.yaw[h])
+        over, _ = _close_to(w, s, key, w.fp(*key), _held_group(s))
         if over:
             raise Fail("blocked", f"object {h} would fall onto object(s) {sorted(over)}")
     return _land(w, s, h, -1, s.facts, arm=h)

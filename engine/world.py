@@ -47,7 +47,7 @@ class World:
         self.x_range = tuple(k["workspace_x_m"])
         self.y_range = tuple(k["workspace_y_m"])
         self.dirs = {d: (v[0] * self.step, v[1] * self.step) for d, v in DIRECTIONS.items()}
-        self._poly = {}
+        self._fp = {}  # footprints by pose
         self._gap = {}
         self.memo = {}  # lowering checks by state; a scene sees few distinct ones
         self.trie, self.trie_size = {}, 0  # the checker's memo of plan prefixes
@@ -57,38 +57,52 @@ class World:
                              (-1,) * self.n, frozenset())
 
     def poly(self, i: int, xy, yaw) -> tuple:
-        key = (i, xy, yaw)
-        p = self._poly.get(key)
-        if p is None:
-            ex, ey, _ = self.ext[i]
-            p = self._poly[key] = geo.rect(xy[0], xy[1], yaw, ex, ey)
-        return p
+        return self.fp(i, xy, yaw)[0]
 
     def frame(self, i: int, xy, yaw) -> tuple:
-        ex, ey, _ = self.ext[i]
-        return geo.frame(xy[0], xy[1], yaw, ex, ey)
+        return self.fp(i, xy, yaw)[1]
 
-    def swept(self, i: int, xy, yaw, dx: float, dy: float) -> tuple:
-        key = ("sweep", i, xy, yaw, dx, dy)
-        p = self._poly.get(key)
-        if p is None:
-            p = self._poly[key] = geo.sweep(self.poly(i, xy, yaw), dx, dy)
-        return p
+    def fp(self, i: int, xy, yaw) -> tuple:
+        """Object i's footprint at a pose (geometry.footprint), memoised."""
+        key = (i, xy, yaw)
+        f = self._fp.get(key)
+        if f is None:
+            ex, ey, _ = self.ext[i]
+            f = self._fp[key] = geo.rect_footprint(xy[0], xy[1], yaw, ex, ey)
+        return f
 
-    def gap(self, a_key, a_poly, a_disc, j: int, s: State, a_frame=None) -> float:
-        """Footprint gap to object j: exact below the clearance, else a lower bound.
-        ``a_frame`` (geometry.frame) marks a rectangle, for the cheaper exact distance."""
-        key = (a_key, j, s.pos[j], s.yaw[j])
+    def fp_hand(self, xy) -> tuple:
+        """The open hand's square at a point of the table."""
+        key = ("hand", xy)
+        f = self._fp.get(key)
+        if f is None:
+            o = self.opening
+            f = self._fp[key] = geo.rect_footprint(xy[0], xy[1], 0.0, o, o)
+        return f
+
+    def fp_swept(self, i: int, xy, yaw, d: str) -> tuple:
+        """The corridor object i sweeps in one push towards d (no frame: a hexagon)."""
+        key = ("sweep", i, xy, yaw, d)
+        f = self._fp.get(key)
+        if f is None:
+            dx, dy = self.dirs[d]
+            f = self._fp[key] = geo.footprint(geo.sweep(self.fp(i, xy, yaw)[0], dx, dy))
+        return f
+
+    def gap(self, a_key, a, j: int, s: State) -> float:
+        """Footprint gap from footprint ``a`` (memo key ``a_key``) to object j: exact
+        below the clearance, else a lower bound (bounding discs, then boxes)."""
+        xy, yaw = s.pos[j], s.yaw[j]
+        key = (a_key, j, xy, yaw)
         g = self._gap.get(key)
         if g is None:
-            (cx, cy, r), (x, y) = a_disc, s.pos[j]
-            g = math.hypot(x - cx, y - cy) - r - self.radius[j]
+            cx, cy, r = a[2]
+            g = math.hypot(xy[0] - cx, xy[1] - cy) - r - self.radius[j]
             if g < self.clearance:
-                b = self.poly(j, s.pos[j], s.yaw[j])
-                g = geo.box_gap(a_poly, b)
+                b = geo.fp_detail(self.fp(j, xy, yaw))
+                g = geo.fp_box_gap(geo.fp_detail(a), b)
                 if g < self.clearance:
-                    g = (geo.rect_gap(a_frame, a_poly, self.frame(j, s.pos[j], s.yaw[j]), b)
-                         if a_frame else geo.gap(a_poly, b))
+                    g = geo.fp_gap(a, b)
             self._gap[key] = g
         return g
 

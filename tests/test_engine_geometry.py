@@ -33,3 +33,27 @@ def test_gap_examples():
 def test_box_gap_is_a_lower_bound():
     a, b = geo.rect(0, 0, 0.4, 0.3, 0.05), geo.rect(0.25, 0.2, -0.7, 0.2, 0.05)
     assert geo.box_gap(a, b) <= geo.gap(a, b) + 1e-12
+
+
+step = st.sampled_from([(0.1, 0.0), (-0.1, 0.0), (0.0, 0.1), (0.0, -0.1)])
+
+
+@settings(max_examples=2000, deadline=None)
+@given(coord, coord, yaw, size, size, coord, coord, yaw, size, size, step)
+def test_footprints_give_the_same_floats(x1, y1, t1, a1, b1, x2, y2, t2, a2, b2, d):
+    """The engine's precomputed footprints (geometry.rect_footprint, fp_*) compute exactly
+    (==, not approximately) what rect, frame, disc, box_gap, rect_gap and gap compute."""
+    pa, pb = geo.rect(x1, y1, t1, a1, b1), geo.rect(x2, y2, t2, a2, b2)
+    fa, fb = geo.frame(x1, y1, t1, a1, b1), geo.frame(x2, y2, t2, a2, b2)
+    A, B = geo.rect_footprint(x1, y1, t1, a1, b1), geo.rect_footprint(x2, y2, t2, a2, b2)
+    assert (A[0], A[1], A[2]) == (pa, fa, geo.disc(pa))
+    geo.fp_detail(A), geo.fp_detail(B)
+    assert geo.fp_box_gap(A, B) == geo.box_gap(pa, pb)
+    assert geo.fp_separated(A, B) == geo._separated(pa, pb)
+    assert geo.fp_gap(A, B) == geo.rect_gap(fa, pa, fb, pb)
+    sw = geo.sweep(pa, *d)
+    S = geo.fp_detail(geo.footprint(sw))
+    assert S[2] == geo.disc(sw)
+    assert geo.fp_box_gap(S, B) == geo.box_gap(sw, pb)
+    assert geo.fp_separated(S, B) == geo._separated(sw, pb)
+    assert geo.fp_gap(S, B) == geo.gap(sw, pb)
