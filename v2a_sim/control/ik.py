@@ -102,9 +102,9 @@ class IK:
                 break
             mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, jp, jr, self.site)
-            jac = np.vstack([jp[:, dadr], jr[:, dadr]])  # fancy indexing: this memory layout, this BLAS rounding
+            jac = np.concatenate((jp[:, dadr], jr[:, dadr]))  # as vstack; fancy indexing: this layout, these bits
             err = np.concatenate([e_pos, dq_rot])
-            jinv = jac.T @ np.linalg.inv(jac @ jac.T + damp)
+            jinv = jac.T @ _inv(jac @ jac.T + damp)
             bias = 0.05 * (rest - q)
             dq = jinv @ err + bias - jinv @ (jac @ bias)
             n = math.sqrt(dq.dot(dq))
@@ -115,6 +115,15 @@ class IK:
         e = pos - p
         pe, re = math.sqrt(e.dot(e)), _norm(_rot_err(r.tolist(), mat_l))
         return IKResult(q, pe, re, pe < POS_TOL and re < ROT_TOL)
+
+
+try:  # np.linalg.inv's own kernel without its wrapper (a quarter of a solve's time); J J^T + damping is never singular
+    from numpy.linalg import _umath_linalg
+
+    def _inv(a):
+        return _umath_linalg.inv(a, signature="d->d")
+except ImportError:  # pragma: no cover
+    _inv = np.linalg.inv
 
 
 def _span(idx):

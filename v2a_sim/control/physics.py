@@ -53,6 +53,8 @@ class Physics:
         self.scratch = mujoco.MjData(m)  # for mj_setConst after a mass change
         self._f6 = np.zeros(6)
         self._warn = self.data.warning.number  # a live view: MuJoCo's warning counters
+        self._qvel = self.data.qvel  # live views (MjData's buffers never move): no new array object a tick
+        self.xpos_z = self.data.xpos[:, 2]
         self.ctrl_log = None  # a list to record each tick's controls (benchmarks replay them)
         self.n = len(twin.objects)
         self._ids(m)
@@ -148,7 +150,7 @@ class Physics:
 
     def finite(self) -> bool:
         """No bad-state warning from MuJoCo (it resets a diverged state) and finite velocities."""
-        w, q = self._warn, self.data.qvel
+        w, q = self._warn, self._qvel
         return not (w[_BADQPOS] or w[_BADQVEL] or w[_BADQACC]) and math.isfinite(q.dot(q))
 
     def edits(self) -> tuple:

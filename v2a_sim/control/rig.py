@@ -96,7 +96,7 @@ class Rig:
                 raise PhysFail("timeout", f"the primitive ran past {TIME_LIMIT_S:.0f} s")
             if self.fragile:
                 self._impacts()
-        lift, z = self.max_lift, d.xpos[:, 2].tolist()
+        lift, z = self.max_lift, ph.xpos_z.tolist()
         for i, b in enumerate(self.ph.body_of):
             dz = z[b] - self._z0[i]
             if dz > lift[i]:
@@ -107,7 +107,7 @@ class Rig:
         global _hands
         if _hands is None:
             from . import hands as _hands
-        qv = self.ph.data.qvel.tolist()  # plain floats: a few objects, cheaper than small numpy arrays
+        qv = self.ph._qvel.tolist()  # plain floats: a few objects, cheaper than small numpy arrays
         for k, i in enumerate(self.fragile):
             a, old = self.ph.free_dadr[i], self._vel[k]
             v = qv[a:a + 3]
