@@ -101,6 +101,7 @@ class Physics:
         for k, geoms in enumerate(self.finger_geoms):
             self.finger_side[list(geoms)] = k + 1
         self.ft_site = m.site("ft_site").id
+        self._finger_side_l, self._owner_l = self.finger_side.tolist(), owner.tolist()
         self.free_qadr = [m.jnt_qposadr[jid(f"{o.body}_free")] for o in self.twin.objects]
         self.free_dadr = [int(m.jnt_dofadr[jid(f"{o.body}_free")]) for o in self.twin.objects]
         self.lid_qadr = [m.jnt_qposadr[jid(o.lid_hinge)] if o.lid_hinge else -1 for o in self.twin.objects]
@@ -305,26 +306,17 @@ class Physics:
             out.add(-2)
         return out
 
-    def _normals(self, sel) -> list:
-        """|normal force| (N) of the contacts ``sel`` (indices, ascending)."""
-        f6, m, d = self._f6, self.model, self.data
-        out = []
-        for c in sel.tolist():
-            mujoco.mj_contactForce(m, d, c, f6)
-            out.append((c, abs(f6[0]), math.hypot(f6[1], f6[2])))
-        return out
-
     def pad_forces(self, i: int) -> tuple:
         """Normal force (N) of each finger (pad and finger body) on object i (0 without contact)."""
         n, out = self.data.ncon, [0.0, 0.0]
         if n == 0:
             return tuple(out)
-        g = self.data.contact.geom[:n]
-        s1, s2 = self.finger_side[g[:, 0]], self.finger_side[g[:, 1]]
-        side = np.where(self.owner[g[:, 1]] == i, s1, 0) + np.where(self.owner[g[:, 0]] == i, s2, 0)
-        sel = np.flatnonzero(side)
-        for (c, fn, _), k in zip(self._normals(sel), side[sel].tolist()):
-            out[k - 1] += fn
+        side, owner, f6, m, d = self._finger_side_l, self._owner_l, self._f6, self.model, self.data
+        for c, (a, b) in enumerate(d.contact.geom[:n].tolist()):
+            k = (side[a] if owner[b] == i else 0) + (side[b] if owner[a] == i else 0)
+            if k:  # a finger geom against object i: only these need mj_contactForce
+                mujoco.mj_contactForce(m, d, c, f6)
+                out[k - 1] += abs(f6[0])
         return tuple(out)
 
     def cup_touches(self, i: int) -> bool:
@@ -337,10 +329,11 @@ class Physics:
         n, tot = self.data.ncon, np.zeros(2)
         if n == 0:
             return tot
-        g = self.data.contact.geom[:n]
-        sel = np.flatnonzero(self.arm_pair[g[:, 0], g[:, 1]] == i)
-        for _, fn, ft in self._normals(sel):
-            tot += (fn, ft)
+        pair, f6, m, d = self._arm_pair_l, self._f6, self.model, self.data
+        for c, (a, b) in enumerate(d.contact.geom[:n].tolist()):
+            if pair[a][b] == i:
+                mujoco.mj_contactForce(m, d, c, f6)
+                tot += (abs(f6[0]), math.hypot(f6[1], f6[2]))
         return tot
 
     # ------------------------------------------------------------ state
