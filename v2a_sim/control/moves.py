@@ -203,16 +203,23 @@ def _clear_yaw(rig, j: int, avoid, path, free: bool, tries: int = 4) -> float:
     (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
     whose IK poses keep every link off the objects the controller minds (avoided ones and those
     beyond the clearance; a close neighbour not in ``avoid`` is not looked for, as the engine
-    has it); the old IK-only choice when none is clear."""
+    has it), and the open fingers off the object itself until the last pose; the old IK-only
+    choice when none is clear."""
     ph = rig.ph
     cands = geo.approach_yaws(ph, j, avoid)
     dont = frozenset({j} | {k for k in range(ph.n) if k != j and k not in avoid
                             and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    from . import ik as ik_mod
+    above = dont - {j} if j not in rig.allowed() else dont  # the open fingers pass the object's top edge
     for y in cands[:tries]:
-        turns = (0.0, math.pi) + ((math.pi / 2, -math.pi / 2) if free else ())
-        for yy in sorted((near(y + t) for t in turns), key=lambda v: abs(v - rig.yaw)):
-            if arm_hits(rig, path, yy, dont, fingers=0.08) == set():
+        turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
+        for _, yy in sorted(((q, near(y + t)) for q, t in turns), key=lambda v: (v[0], abs(v[1] - rig.yaw))):
+            mat = ik_mod.down_mat(yy)
+            if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in (path[-1], path[0])):
+                continue  # as the IK-only choice: reached from the current or the rest posture, not only by a chain
+            poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
+            if path_hits(rig, poses, dont, fingers=0.08) == set():
                 return yy
     return _reachable_yaw(rig, [path[-1], path[0]], cands[0], free)
 
@@ -321,6 +328,7 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
     There the hand pitches ``PUSH_TILT`` about the finger axis, fingertips forward, which puts the
     hand body behind the fingers' face.
     """
+    from . import ik as ik_mod
     ph = rig.ph
     h = ph.height[i]
     zp = max(0.0105, min(h / 2.0, 0.035))  # thin parts: fingertips 0.5 mm above the table
@@ -332,10 +340,14 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
     for z in heights:
         stroke = [(*(start + u * t), z) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
         drop = [(start[0], start[1], zz) for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
-        drop = over + drop  # from where the hand turns, across to the start, down, and along
+        # from where the hand turns, across to the start and down (clear of the pushed object too,
+        # a coffee maker's overhanging top, until the fingertips reach push height), then along
+        free = allowed - {i}
+        path = [(p, allowed) for p in over] + [(p, free) for p in drop[:-1]] + [(p, allowed) for p in stroke]
         for y in yaws:
             tilt = _push_tilt(y, u) if h >= TALL_M else 0.0
-            if arm_hits(rig, drop + stroke[1:], y, allowed, fingers=0.0, tilt=tilt) == set():
+            mat = ik_mod.down_mat(y, tilt, "y") if tilt else ik_mod.down_mat(y)
+            if path_hits(rig, [(p, mat, a) for p, a in path], allowed, fingers=0.0) == set():
                 return y, z, tilt
     return yaws[0], zp, 0.0
 
@@ -361,7 +373,7 @@ def arm_hits(rig, points, yaw: float, allowed, fingers: float | None = None, til
 
 def path_hits(rig, poses, allowed, fingers: float | None = None):
     """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
-    orientation) pairs): a kinematic check on a scratch copy of the state, every link, with the
+    orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
     joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
     it; None when a pose is out of reach."""
     import mujoco
@@ -374,7 +386,9 @@ def path_hits(rig, poses, allowed, fingers: float | None = None):
     d.qpos[:] = ph.data.qpos
     if fingers is not None:
         d.qpos[ph.finger_qadr] = fingers / 2
-    for p, mat in poses:
+    for pose in poses:
+        p, mat = pose[0], pose[1]
+        ok = pose[2] if len(pose) > 2 else allowed
         r = rig.ik.solve(p, mat, q)
         if not r.ok:
             r = rig.ik.solve(p, mat, ik_mod.REST)
@@ -386,7 +400,7 @@ def path_hits(rig, poses, allowed, fingers: float | None = None):
             mujoco.mj_fwdPosition(ph.model, d)
             for g1, g2 in d.contact.geom[:d.ncon]:
                 k = int(ph.arm_pair[g1, g2])
-                if k >= 0 and k not in allowed:
+                if k >= 0 and k not in ok:
                     hits.add(k)
         q = np.asarray(r.q, float)
     return hits
