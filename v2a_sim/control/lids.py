@@ -43,9 +43,12 @@ ROD_LONG = 0.017  # half length of the closed finger pair along the closing axis
 LEVER_OVERLAP = 0.010  # the fingertips reach this far past the lever tip, towards the hinge
 LAG = 0.25  # rad the commanded lever angle may run ahead of the measured one
 TIP_BELOW_TCP = 0.009  # fingertips below the tcp
+HAND_ABOVE_TCP = 0.046  # the hand body's underside above the tcp (its box spans 0.045-0.103 m)
 FREE_SPEED = 0.8  # m/s of the hand's moves clear of the lid
 CLEAR = 0.03  # the rod's clearance above the lid and tab when it moves over them
 PUSH_SPEED = 0.15  # m/s of the rod while it turns a lid
+CLOSE_LAG = 0.15  # as LAG, for the push that closes a lid
+SETTLE_STEPS = 40  # at most 40 x 4 ticks for a lid to fall shut
 HOLD_TICKS = 12  # ticks the rod keeps the lever down at the end of an opening
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 
@@ -102,17 +105,30 @@ def _setup(rig, i: int, z: float, yaw: float | None = None):
     if p[2] < z:
         rig.line([p[0], p[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
-    turn_to(rig, ph.obj_yaw(i) + math.pi / 2 if yaw is None else yaw, allowed)
+    turn_to(rig, ph.obj_yaw(i) + math.pi / 2 if yaw is None else yaw, allowed, exact=yaw is not None)
     return allowed, ik_mod.down_mat(rig.yaw)
 
 
-def turn_to(rig, yaw: float, allowed) -> bool:
+def reachable_yaw(rig, yaw: float, points) -> float:
+    """``yaw`` or ``yaw + pi`` (the closed fingers are the same either way): the first whose
+    pointing-down poses at ``points`` IK reaches, else ``yaw``."""
+    for y in (yaw, yaw + math.pi):
+        mat = ik_mod.down_mat(y)
+        if all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):
+            return y
+    return yaw
+
+
+def turn_to(rig, yaw: float, allowed, exact: bool = False) -> bool:
     """Turn the hand (pointing down, where it is) to finger yaw ``yaw`` or ``yaw + pi``, whichever
-    IK reaches, the nearer first; stays as it is (False) when neither does."""
+    IK reaches, the nearer first (``yaw`` first when ``exact``); stays as it is (False) when
+    neither does."""
     p = rig.ph.tcp_pos()
-    cands = sorted((yaw, yaw + math.pi), key=lambda y: abs((y - rig.yaw + math.pi) % (2 * math.pi) - math.pi))
+    cands = [yaw, yaw + math.pi]
+    if not exact:
+        cands.sort(key=lambda y: abs((y - rig.yaw + math.pi) % (2 * math.pi) - math.pi))
     for y in cands:
-        y = rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi
+        y = rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi if not exact else y
         mat = ik_mod.down_mat(y)
         if any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)):
             rig.turn(y, allowed=allowed, exact=True)
@@ -143,17 +159,22 @@ def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float
     return ph.lid_angle(i)
 
 
-def _hover(rig, i: int, mat, allowed, high: float) -> None:
-    """Up to ``high``, back over the object's centre, fingers open, lowered to where move::down leaves
-    an empty hand."""
+def _hover(rig, i: int, allowed, high: float, yaw: float) -> None:
+    """Up to ``high``, back over the object's centre at finger yaw ``yaw`` (the one move::down chose)
+    with the fingers open, lowered to where move::down leaves an empty hand, or higher, so that the
+    hand passes over a lid standing open at the hinge."""
     ph = rig.ph
     c = ph.obj_pos(i)
+    lid = lid_of(ph, i)
     z = c[2] + ph.height[i] + HOVER
+    if ph.lid_angle(i) > OPEN_RAD:
+        z = max(z, lid.hinge[2] + lid.length + 0.01 - HAND_ABOVE_TCP)
     p = ph.tcp_pos()
+    mat = ik_mod.down_mat(rig.yaw)
     if p[2] < high:
         rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
-    turn_to(rig, ph.obj_yaw(i) + math.pi / 2, allowed)  # the hand's long side along the hinge
+    turn_to(rig, yaw, allowed, exact=True)
     ph.set_fingers(0.04)
     rig.line([c[0], c[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=ik_mod.down_mat(rig.yaw))
 
@@ -170,14 +191,17 @@ def _ey(lid: Lid) -> np.ndarray:
 
 
 def _lever_side(rig, i: int, lid: Lid) -> float:
-    """The lever end whose surroundings leave the hand more room (the robot's side on a tie)."""
+    """The lever end where the hand (a 20 x 5 cm bar along the lid, over the lever tip) keeps farthest
+    from the other objects' footprints (the robot's side on a tie)."""
     from . import geometry as geo
     ph = rig.ph
+    others = [k for k in range(ph.n) if k != i and k not in inside(ph, i)]
 
     def room(side):
         p = lever_tip(lid, 0.0, side)[:2]
-        free = min((geo.footprint_gap_point(ph, k, p) for k in range(ph.n) if k != i), default=1.0)
-        return (round(min(free, 0.06), 2), -float(np.linalg.norm(p)))
+        bar = [p + t * lid.ex[:2] for t in np.linspace(-geo.HAND_HALF_LEN, geo.HAND_HALF_LEN, 9)]
+        free = min((geo.footprint_gap_point(ph, k, q) for k in others for q in bar), default=1.0) - 0.025
+        return (round(min(free, 0.05), 2), -float(np.linalg.norm(p)))
     return max((1.0, -1.0), key=room)
 
 
@@ -191,12 +215,14 @@ def rod_on_lever(lid: Lid, theta: float, side: float) -> np.ndarray:
 def push_open(rig, i: int) -> float:
     """The fingertips press a thumb lever's tip down round the hinge until the lid passes OPEN_GOAL."""
     ph = rig.ph
+    yaw0 = rig.yaw
     lid = lid_of(ph, i)
     high = lid.hinge[2] + lid.lever_len + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
-    allowed, _ = _setup(rig, i, high, ph.obj_yaw(i))
-    mat = ik_mod.down_mat(rig.yaw)
     side = _lever_side(rig, i, lid)
     over = rod_on_lever(lid, ph.lid_angle(i), side)
+    path = [over + [0.0, 0.0, 0.01], rod_on_lever(lid, OPEN_GOAL, side), [over[0], over[1], high]]
+    allowed, _ = _setup(rig, i, high, reachable_yaw(rig, ph.obj_yaw(i), path))
+    mat = ik_mod.down_mat(rig.yaw)
     rig.go([over[0], over[1], high], mat, allowed=allowed)
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
     th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side) - [0.0, 0.0, DEPTH],
@@ -204,7 +230,7 @@ def push_open(rig, i: int) -> float:
     rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
     rig.line(p + [0.0, 0.0, 0.03], speed=0.2, allowed=allowed, step=0.03, mat=mat)  # off the lever
-    _hover(rig, i, mat, allowed, over_lid(lid))
+    _hover(rig, i, allowed, over_lid(lid), yaw0)
     return th
 
 
@@ -214,36 +240,55 @@ def over_lid(lid: Lid) -> float:
 
 
 def push_closed(rig, i: int) -> float:
-    """The rod behind the leaning lid's tab tip, pushing it back over the vertical to CLOSE_GOAL."""
+    """The fingertips behind the leaning lid's tab tip push it back over the vertical to CLOSE_GOAL;
+    the lid falls shut on the (damped) hinge."""
     ph = rig.ph
+    yaw0 = rig.yaw
     lid = lid_of(ph, i)
     th0 = ph.lid_angle(i)
     w = lid.thick + lid.tab_h
-    high = lid.hinge[2] + lid.length + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP  # over the lid at any angle
-    allowed, mat = _setup(rig, i, high)
-    tip = lid_point(lid, th0, lid.length - objects_mod.TAB_T / 2, w)
-    corner = tip - 0.015 * lid.ex + np.array([0.0, 0.0, -0.008])  # rod bottom 8 mm below the tip
-    start = rod_tcp(lid, corner, 1.0)
+    high = over_lid(lid)
+
+    def target(lid, a):  # the rod's pushing face DEPTH into the tab's tip face, its bottom 8 mm below
+        t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w - DEPTH)
+        return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
+    start = target(lid, th0) - 0.015 * lid.ex
+    yaw = reachable_yaw(rig, ph.obj_yaw(i) + math.pi / 2, [start, target(lid, CLOSE_GOAL), [*start[:2], high]])
+    allowed, mat = _setup(rig, i, high, yaw)
     rig.go([start[0], start[1], high], mat, allowed=allowed)
     rig.line(start, allowed=allowed, step=0.04, mat=mat)
-
-    def target(lid, a):
-        t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w + DEPTH)
-        return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
-    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, 0.15)
+    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG)
     p = ph.tcp_pos()
     rig.line(p - 0.03 * lid.ex + [0.0, 0.0, 0.02], allowed=allowed, step=0.05, mat=mat)  # back off; it falls
-    rig.tick(60, allowed)
-    _hover(rig, i, mat, allowed, high)
+    for _ in range(SETTLE_STEPS):  # until the lid is down and still
+        rig.tick(4, allowed)
+        if ph.lid_angle(i) < CLOSED_RAD and abs(ph.data.qvel[ph.model.jnt_dofadr[ph.model.joint(
+                ph.twin.objects[i].lid_hinge).id]]) < 0.05:
+            break
+    _hover(rig, i, allowed, high, yaw0)
     return th
 
 
 def clear_of_lid(rig, j: int) -> None:
     """Over container j with its lid open, turn the hand (20 cm along the fingers' closing axis)
-    parallel to the hinge, so lowering into j keeps it clear of the lid standing at the hinge."""
+    parallel to the hinge when its bar would reach over the hinge line (into the lid standing
+    there) and the turned bar keeps 3 cm from the other objects' footprints."""
+    from . import geometry as geo
     ph = rig.ph
-    if ph.twin.objects[j].lid_hinge and ph.lid_angle(j) > OPEN_RAD:
-        turn_to(rig, ph.obj_yaw(j) + math.pi / 2, rig.allowed())
+    if not ph.twin.objects[j].lid_hinge or ph.lid_angle(j) < OPEN_RAD:
+        return
+    lid = lid_of(ph, j)
+    c = ph.tcp_pos()[:2]
+    reach = float(np.dot(c - lid.hinge[:2], lid.ex[:2]))  # tcp to the hinge line
+    u = np.array([math.cos(rig.yaw), math.sin(rig.yaw)])
+    if geo.HAND_HALF_LEN * abs(float(u @ lid.ex[:2])) < reach - 0.01:
+        return
+    yaw = ph.obj_yaw(j) + math.pi / 2
+    v = np.array([math.cos(yaw), math.sin(yaw)])
+    bar = [c + t * v for t in np.linspace(-geo.HAND_HALF_LEN, geo.HAND_HALF_LEN, 9)]
+    others = [k for k in range(ph.n) if k != j and k != rig.held and k not in inside(ph, j)]
+    if min((geo.footprint_gap_point(ph, k, q) for k in others for q in bar), default=1.0) > 0.03:
+        turn_to(rig, yaw, rig.allowed())
 
 
 def _lid(rig) -> int:
