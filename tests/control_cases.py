@@ -26,9 +26,11 @@ SEED0 = {
     "pick_up_move_dir": 100,  # 0: a pot, wider than the 8 cm gripper (no_grip)
     "put_in": 300,  # 0, 100: lidded containers (open unsupported); 200: the part came to rest outside
     "rotate_put_in": 100,  # 0: a lidded container (open unsupported)
+    "hide_in": 500,  # 0: lowering the mug into the food box touches its avoided neighbour (a pot),
+    # and the pack food box's hulls are closed on top; 100-400: kettles and food boxes near the base
 }
-# Tasks whose ground truth needs open/close: no reliable physical controller yet.
-UNSUPPORTED = {"open", "hide_in"}
+# Tasks whose ground truth the physical twin cannot do yet (none since open/close exist, lids.py).
+UNSUPPORTED: set = set()
 
 
 def _targets(t, n):

@@ -78,12 +78,6 @@ def test_same_plan_same_final_state(physics_by_task):
     assert np.max(np.abs(a - other.snapshot())) < 1e-9
 
 
-def test_lids_report_unsupported_not_success():
-    rec, tg, p, plan = case("open")
-    v, steps, _ = physical(new(rec), list(plan), "open", tg, p)
-    assert not v.success and v.error == "unsupported"
-
-
 def test_invalid_and_parse_errors_are_not_rolled_out(physics_by_task):
     ph, (rec, tg, p, plan) = physics_by_task("pick_up")
     assert physical(ph, ["INVALID"], "pick_up", tg, p)[0].error == "not_applicable"
