@@ -29,6 +29,7 @@ class Verdict(NamedTuple):
                 "step": self.step, "token": self.token, "message": self.message}
 
 
+_new = tuple.__new__  # _new(Verdict, fields) is Verdict(*fields) without its Python-level __new__
 _NOT_DONE = {name: f"the plan ran but {name} is not done" for name in tasks_mod.TASKS}
 
 
@@ -49,44 +50,49 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
     if t is not None:
         targets, params = tasks_mod.validate(t, targets, params, w.n)
     try:
-        toks = split(plan)
-        if toks == [INVALID]:
+        toks = plan if type(plan) is list else split(plan)  # read only: no copy needed
+        if len(toks) == 1 and toks[0] == INVALID:
             return _judge_invalid(w, t, targets, params)
         if not toks:
             raise ParseError("the plan is empty; write INVALID for an impossible instruction")
-        if not _all_known(w, toks):
+        vocab = _VOCAB.get(w.n) or _vocab(w.n)
+        try:
+            known = vocab.issuperset(toks)  # every token valid here: nothing to report
+        except TypeError:  # an unhashable "token"
+            known = False
+        if not known:
             parse_tokens(toks, w.n)  # raises, naming the first bad token
     except ParseError as e:
-        return Verdict(False, False, "parse", e.position if e.position >= 0 else None,
-                       e.token or None, str(e), None)
+        return _new(Verdict, (False, False, "parse", e.position if e.position >= 0 else None,
+                         e.token or None, str(e), None))
     s, k, fail = _walk(w, toks)
     if fail is not None:
-        return Verdict(False, False, fail.code, k, toks[k], fail, s)
+        return _new(Verdict, (False, False, fail.code, k, toks[k], fail, s))
     if t is None:
-        return Verdict(True, True, None, None, None, "ran without error", s)
-    done = bool(t.done(w, s, targets, params))
-    return Verdict(done, done, None, None, None, "done" if done else _NOT_DONE[t.name], s)
+        return _new(Verdict, (True, True, None, None, None, "ran without error", s))
+    if t.done(w, s, targets, params):
+        return _new(Verdict, (True, True, None, None, None, "done", s))
+    return _new(Verdict, (False, False, None, None, None, _NOT_DONE[t.name], s))
 
 
 TRIE_LIMIT = 200_000  # memoised steps per world
 _VOCAB: dict = {}  # n -> frozenset of every valid token of an n-object scene (INVALID aside)
 
 
-def _all_known(w: World, toks) -> bool:
-    """Whether every token is a valid token of this scene (one set operation)."""
-    vocab = _VOCAB.get(w.n)
-    if vocab is None:
-        vocab = _VOCAB[w.n] = frozenset(vocabulary(w.n)[:-1])
-    try:
-        return vocab.issuperset(toks)
-    except TypeError:  # an unhashable "token": let the parser name it
-        return False
+_OPS: dict = {}  # every token of those vocabularies -> (op, arg)
+
+
+def _vocab(n: int) -> frozenset:
+    toks = vocabulary(n)[:-1]
+    _OPS.update((tok, parse_token(tok, 0, n)) for tok in toks)
+    _VOCAB[n] = frozenset(toks)
+    return _VOCAB[n]
 
 
 def _walk(w: World, toks) -> tuple:
     """run() through the world's prefix trie: plans sharing a prefix share its steps.
 
-    ``toks`` are valid tokens of the scene. Each trie entry is (state after the
+    ``toks`` are valid tokens of the scene (so _OPS knows them). Each trie entry is (state after the
     step, children, Fail or None); every primitive is a pure function of
     (world, state, argument), so a memoised step is exactly the step recomputed.
     """
@@ -94,7 +100,7 @@ def _walk(w: World, toks) -> tuple:
     for k, tok in enumerate(toks):
         e = node.get(tok)
         if e is None:
-            op, arg = _op_of(tok)
+            op, arg = _OPS[tok]
             try:
                 e = (PRIMITIVES[op](w, s, arg), {}, None)
             except Fail as f:
@@ -107,11 +113,6 @@ def _walk(w: World, toks) -> tuple:
             return s, k, e[2]
         s, node = e[0], e[1]
     return s, len(toks), None
-
-
-def _op_of(tok: str) -> tuple:
-    hit = _PARSED.get(tok)
-    return hit[:2] if hit is not None else parse_token(tok)
 
 
 _PARSED: dict = {}

@@ -10,13 +10,14 @@ from .world import HOME, NONE, POINT, State, World, descendants, enclosing_close
 
 PRIMITIVES: dict = {}
 _NO = frozenset()
+_new = tuple.__new__  # _new(State, fields) is State(*fields) without its Python-level __new__
 
 
 class Fail(Exception):
     """A precondition failed; ``code`` is stable, ``message`` is for people."""
 
     def __init__(self, code: str, message: str):
-        super().__init__(message)
+        self.args = (message,)  # what Exception.__init__(message) does
         self.code = code
         self.message = message
 
@@ -60,8 +61,10 @@ def _holding_up(s: State) -> int:
 
 def _touching(w: World, s: State) -> int:
     """The object next to the lowered, empty gripper."""
-    _down(s)
-    _empty(s)
+    if not s.down:
+        _down(s)
+    if s.held != NONE:
+        _empty(s)
     i = s.arm
     if i < 0:
         raise Fail("no_object", "the arm is not next to an object")
@@ -123,32 +126,49 @@ def _over(s: State) -> int:
 # ---------------------------------------------------------------- primitives
 @primitive("avoid")
 def avoid(w: World, s: State, i: int) -> State:
-    return State(s.arm, s.xy, s.down, s.held, s.grip, s.avoid | {i}, s.pos, s.yaw, s.support, s.facts)
+    arm, xy, down, held, grip, av, pos, yaw, support, facts = s
+    return _new(State, (arm, xy, down, held, grip, av | {i}, pos, yaw, support, facts))
 
 
 @primitive("move_to")
 def move_to(w: World, s: State, i: int) -> State:
-    _up(s)
-    if i == s.held:
+    arm, xy, down, held, grip, av, pos, yaw, support, facts = s
+    if down:
+        _up(s)
+    if i == held:
         raise Fail("is_held", f"object {i} is in the gripper")
-    return State(i, s.pos[i], False, s.held, s.grip, _NO, s.pos, s.yaw, s.support, s.facts)
+    return _new(State, (i, pos[i], False, held, grip, _NO, pos, yaw, support, facts))
 
 
 @primitive("move_dir")
 def move_dir(w: World, s: State, d: str) -> State:
-    dx, dy = w.dirs[d]
     if not s.down:
-        xy = (_snap(s.xy[0] + dx), _snap(s.xy[1] + dy))
-        if not w.in_reach(xy):
+        xy = _travel(w, s.xy, d)
+        if xy is None:
             raise Fail("out_of_reach", f"one step {d} leaves the workspace")
-        return s._replace(arm=POINT, xy=xy, avoid=_NO)
+        _, _, down, held, grip, _, pos, yaw, support, facts = s
+        return _new(State, (POINT, xy, down, held, grip, _NO, pos, yaw, support, facts))
+    dx, dy = w.dirs[d]
     return _push(w, s, d, dx, dy)
+
+
+def _travel(w: World, xy, d: str):
+    """The hand's point one step towards d, or None out of the workspace (memoised)."""
+    key = (xy, d)
+    out = w.steps.get(key, key)
+    if out is key:
+        dx, dy = w.dirs[d]
+        out = (_snap(xy[0] + dx), _snap(xy[1] + dy))
+        out = w.steps[key] = out if w.in_reach(out) else None
+    return out
 
 
 def _push(w: World, s: State, d: str, dx: float, dy: float) -> State:
     close, xy, i = _pushing(w, s, d, dx, dy)
-    _require_avoided(s, close, f"pushing object {i} {d}")
-    return s._replace(xy=xy, pos=_moved(s, i, xy), avoid=_NO, facts=s.facts | {("pushed", i)})
+    if close:
+        _require_avoided(s, close, f"pushing object {i} {d}")
+    arm, _, down, held, grip, _, pos, yaw, support, facts = s
+    return _new(State, (arm, xy, down, held, grip, _NO, _moved(s, i, xy), yaw, support, facts | {("pushed", i)}))
 
 
 def _pushing(w: World, s: State, d: str, dx: float, dy: float) -> tuple:
@@ -169,22 +189,29 @@ def _pushing(w: World, s: State, d: str, dx: float, dy: float) -> tuple:
 
 @primitive("move_up")
 def move_up(w: World, s: State, _=None) -> State:
-    _down(s)
-    facts = s.facts | {("lifted", s.held)} if s.held != NONE else s.facts
-    return State(s.arm, s.xy, False, s.held, s.grip, _NO, s.pos, s.yaw, s.support, facts)
+    arm, xy, down, held, grip, av, pos, yaw, support, facts = s
+    if not down:
+        _down(s)
+    if held != NONE:
+        facts = facts | {("lifted", held)}
+    return _new(State, (arm, xy, False, held, grip, _NO, pos, yaw, support, facts))
 
 
 @primitive("move_down")
 def move_down(w: World, s: State, _=None) -> State:
     close, what = lowering(w, s)
-    _require_avoided(s, close, what)
-    return State(s.arm, s.xy, True, s.held, s.grip, _NO, s.pos, s.yaw, s.support, s.facts)
+    if close:
+        _require_avoided(s, close, what)
+    arm, xy, down, held, grip, av, pos, yaw, support, facts = s
+    return _new(State, (arm, xy, True, held, grip, _NO, pos, yaw, support, facts))
 
 
 def lowering(w: World, s: State) -> tuple:
     """(objects to avoid, description) for lowering the arm here; Fail if it cannot."""
-    _up(s)
-    key = (s.arm, s.held, s.xy, s.pos, s.yaw, s.support, s.facts)
+    arm, xy, down, held, _, _, pos, yaw, support, facts = s
+    if down:
+        _up(s)
+    key = (arm, held, xy, pos, yaw, support, facts)
     hit = w.memo.get(key)
     if hit is None:
         try:
@@ -248,10 +275,11 @@ def grasp(w: World, s: State, grip: str) -> State:
         on_top = [j for j in range(w.n) if s.support[j] == i and ("on_top", j, i) in s.facts]
         if on_top:
             raise Fail("blocked", f"object(s) {on_top} rest on object {i}")
-    if s.support[i] < 0:
-        return State(s.arm, s.xy, s.down, i, grip, s.avoid, s.pos, s.yaw, s.support, s.facts)
-    facts = frozenset(f for f in s.facts if not (f[0] in ("inside", "on_top") and f[1] == i))
-    return s._replace(held=i, grip=grip, support=_with(s.support, i, -1), facts=facts)
+    arm, xy, down, _, _, av, pos, yaw, support, facts = s
+    if support[i] < 0:
+        return _new(State, (arm, xy, down, i, grip, av, pos, yaw, support, facts))
+    facts = frozenset(f for f in facts if not (f[0] in ("inside", "on_top") and f[1] == i))
+    return _new(State, (arm, xy, down, i, grip, av, pos, yaw, _with(support, i, -1), facts))
 
 
 @primitive("release")
@@ -294,8 +322,8 @@ def _land(w: World, s: State, h: int, j: int, facts, arm: int) -> State:
     pos = list(s.pos)
     for k in (h,) + descendants(s, h):
         pos[k] = xy
-    return s._replace(arm=arm, held=NONE, grip="", pos=tuple(pos),
-                      support=_with(s.support, h, j), facts=facts)
+    _, hand, down, _, _, av, _, yaw, support, _ = s
+    return _new(State, (arm, hand, down, NONE, "", av, tuple(pos), yaw, _with(support, h, j), facts))
 
 
 def _lidded(w: World, s: State) -> int:
@@ -310,7 +338,7 @@ def open_(w: World, s: State, _=None) -> State:
     i = _lidded(w, s)
     if ("open", i) in s.facts:
         raise Fail("already_open", f"object {i} is already open")
-    return s._replace(facts=s.facts | {("open", i)})
+    return _new(State, s[:9] + (s.facts | {("open", i)},))
 
 
 @primitive("close")
@@ -321,7 +349,7 @@ def close(w: World, s: State, _=None) -> State:
     out = [k for k in range(w.n) if ("inside", k, i) in s.facts and not w.fits_under_lid(k, i)]
     if out:
         raise Fail("sticks_out", f"object(s) {out} stick out of object {i}; the lid cannot close")
-    return s._replace(facts=s.facts - {("open", i)})
+    return _new(State, s[:9] + (s.facts - {("open", i)},))
 
 
 @primitive("measure")
@@ -334,19 +362,19 @@ def measure(w: World, s: State, prop: str) -> State:
             raise Fail("not_squeezable", f"object {i} does not fit between the fingers to be squeezed")
         if prop == "elasticity" and w.aff[i].fragile:
             raise Fail("fragile", f"object {i} is fragile; pressing it to measure elasticity would break it")
-    return s._replace(facts=s.facts | {("measured", prop, i)})
+    return _new(State, s[:9] + (s.facts | {("measured", prop, i)},))
 
 
 @primitive("shake")
 def shake(w: World, s: State, _=None) -> State:
     h = _holding_up(s)
-    return s._replace(facts=s.facts | {("shaken", h, _over(s))})
+    return _new(State, s[:9] + (s.facts | {("shaken", h, _over(s))},))
 
 
 @primitive("rotate")
 def rotate(w: World, s: State, _=None) -> State:
     h = _holding_up(s)
-    return s._replace(yaw=_with(s.yaw, h, rot90(s.yaw[h])), facts=s.facts | {("rotated", h)})
+    return _new(State, s[:7] + (_with(s.yaw, h, rot90(s.yaw[h])), s.support, s.facts | {("rotated", h)}))
 
 
 @primitive("flip")
@@ -363,7 +391,7 @@ def flip(w: World, s: State, _=None) -> State:
         support[k], pos[k] = -1, s.xy
         if w.aff[k].fragile:
             facts.add(("shattered", k))
-    return s._replace(support=tuple(support), pos=tuple(pos), facts=frozenset(facts))
+    return _new(State, s[:6] + (tuple(pos), s.yaw, tuple(support), frozenset(facts)))
 
 
 @primitive("press_button")
@@ -371,7 +399,7 @@ def press_button(w: World, s: State, _=None) -> State:
     i = _touching(w, s)
     if not w.aff[i].powered:
         raise Fail("not_powered", f"object {i} has no power button")
-    return s._replace(facts=s.facts ^ {("on", i)})
+    return _new(State, s[:9] + (s.facts ^ {("on", i)},))
 
 
 @primitive("fill")
@@ -384,4 +412,4 @@ def fill(w: World, s: State, _=None) -> State:
         raise Fail("lid_closed", f"object {i} is closed; open it first")
     if ("filled", i) in s.facts:
         raise Fail("already_filled", f"object {i} is already full")
-    return s._replace(facts=s.facts | {("filled", i)})
+    return _new(State, s[:9] + (s.facts | {("filled", i)},))

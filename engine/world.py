@@ -50,6 +50,7 @@ class World:
         self._fp = {}  # footprints by pose
         self._gap = {}
         self.memo = {}  # lowering checks by state; a scene sees few distinct ones
+        self.steps = {}  # travel steps: (hand point, direction) -> next point or None
         self.trie, self.trie_size = {}, 0  # the checker's memo of plan prefixes
         pos = tuple((o.x, o.y) for o in scene.objects)
         yaw = tuple(o.yaw for o in scene.objects)
