@@ -3,19 +3,24 @@
 Workload: random 3-6-object scenes (half of them packed so that avoid
 matters), every task with random targets; the planner's ground-truth plans
 plus mutated copies (a token deleted, two swapped, one replaced). Checking
-runs on freshly built worlds (cold caches, construction timed): that is the
-headline ``plans_per_s``; ``plans_per_s_gc_frozen`` is the same after
-``gc.freeze()`` (as ``v2a evaluate`` does once its data is loaded), and
-``plans_per_s_repeat_memoised`` re-checks the same
-plans on the same worlds, so it measures the prefix-trie memo, not the rules. The baseline is a bare frozenset replay of the same plans (one set
-update per token), measured in the same run. Prints one JSON line.
-Targets (issue 2): >= 100,000 plans/s checked, >= 500 shortest plans/s.
+runs on freshly built worlds (cold caches, construction timed), with the
+cyclic GC on: that is the headline ``plans_per_s``, the best of ``passes``
+passes (the machine is shared; the best pass is the one its neighbours slowed
+least), and ``plans_per_s_median`` the median pass. ``plans_per_s_gc_frozen``
+is the same after ``gc.freeze()`` (as ``v2a evaluate`` does once its data is
+loaded), and ``plans_per_s_repeat_memoised`` re-checks the same plans on the
+same worlds, so it measures the prefix-trie memo, not the rules. The baseline
+is a bare frozenset replay of the same plans (one set update per token), run
+right after each pass: ``ratio_vs_frozenset_replay`` is best against best,
+``ratio_median_of_passes`` the median of each pass's own ratio. Prints one
+JSON line. Targets (issue 2): >= 100,000 plans/s checked, >= 500 shortest plans/s.
 """
 from __future__ import annotations
 
 import gc
 import json
 import random
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -92,7 +97,7 @@ def frozenset_replay(by_scene):
     return n / (time.perf_counter() - t0)
 
 
-def main(n_scenes: int = 300, seed: int = 0) -> dict:
+def main(n_scenes: int = 300, seed: int = 0, passes: int = 3) -> dict:
     rng, recs, jobs = workload(n_scenes, seed)
     results, plan_s, valid_s, n_valid = time_planner(jobs)
     grouped = {}
@@ -103,24 +108,30 @@ def main(n_scenes: int = 300, seed: int = 0) -> dict:
             grouped.setdefault(id(rec), (rec, []))[1].extend((name, tg, p, pl) for pl in plans)
     by_scene = list(grouped.values())
     time_checks(by_scene, None)  # warm the process-wide token and affordance memos once
-    n, steps, cold = time_checks(by_scene, None)
+    cold, base = [], []
+    for _ in range(passes):  # interleaved, so a busy moment of the machine hits both
+        n, steps, t = time_checks(by_scene, None)
+        cold.append(t)
+        base.append(frozenset_replay(by_scene))
     gc.collect()
     gc.freeze()  # what v2a evaluate does after loading: long-lived objects leave the GC's scans
-    _, _, frozen = time_checks(by_scene, None)
+    frozen = min(time_checks(by_scene, None)[2] for _ in range(passes))
     gc.unfreeze()
     warm_worlds = {id(rec): World(scene.from_record(rec)) for rec, _ in by_scene}
     time_checks(by_scene, warm_worlds)
-    _, _, warm = time_checks(by_scene, warm_worlds)
-    base = frozenset_replay(by_scene)
-    out = {"benchmark": "engine_throughput", "scenes": n_scenes, "plans_checked": n,
-           "plans_per_s": round(n / cold), "plans_per_s_gc_frozen": round(n / frozen),
+    warm = min(time_checks(by_scene, warm_worlds)[2] for _ in range(passes))
+    best, med = min(cold), statistics.median(cold)
+    out = {"benchmark": "engine_throughput", "scenes": n_scenes, "plans_checked": n, "passes": passes,
+           "plans_per_s": round(n / best), "plans_per_s_median": round(n / med),
+           "plans_per_s_gc_frozen": round(n / frozen),
            "plans_per_s_repeat_memoised": round(n / warm),
-           "us_per_step": round(cold / steps * 1e6, 3),
+           "us_per_step": round(best / steps * 1e6, 3),
            "plans_per_s_planner": round(len(jobs) / plan_s),
            "plans_per_s_planner_valid_only": round(n_valid / valid_s) if valid_s else None,
            "valid_share": round(n_valid / len(jobs), 3),
-           "baseline_frozenset_replay_per_s": round(base),
-           "ratio_vs_frozenset_replay": round(n / cold / base, 3),
+           "baseline_frozenset_replay_per_s": round(max(base)),
+           "ratio_vs_frozenset_replay": round(n / best / max(base), 3),
+           "ratio_median_of_passes": round(statistics.median(n / c / b for c, b in zip(cold, base)), 3),
            "targets": {"plans_per_s": 100000, "plans_per_s_planner": 500}}
     print(json.dumps(out))
     return out
