@@ -8,6 +8,7 @@ unreachable instead of going there badly.
 """
 from __future__ import annotations
 
+import collections
 import math
 from typing import NamedTuple
 
@@ -19,6 +20,7 @@ from v2a_sim.sim import arm as arm_mod
 LIMITS = arm_mod.JOINT_LIMITS
 REST = arm_mod.HOME_ARM
 POS_TOL, ROT_TOL = 4e-3, 3e-2
+MEMO = 16  # solves remembered
 
 
 class IKResult(NamedTuple):
@@ -74,6 +76,7 @@ class IK:
         self._jp = np.zeros((3, self.m.nv))
         self._jr = np.zeros((3, self.m.nv))
         self._qsel = _span(self.qadr)
+        self._memo = collections.OrderedDict()  # (arguments) -> IKResult, the last MEMO solves
         self._xpos = self.d.site_xpos[self.site]  # live views of the scratch data's tcp pose
         self._xmat = self.d.site_xmat[self.site].reshape(3, 3)
 
@@ -83,11 +86,27 @@ class IK:
         return self._xpos.copy(), self._xmat.copy()
 
     def solve(self, pos, mat, q0, iters: int = 60, damping: float = 0.03, rest=None) -> IKResult:
-        """Joints putting the tcp at ``pos``/``mat`` from ``q0``; the null space pull towards ``rest``
-        (default the home posture; pass ``q0`` to stay on the current branch)."""
+        """Joints putting the tcp at ``pos``/``mat`` from ``q0``; the null space pulls towards ``rest``
+        (default the home posture; pass ``q0`` to stay on the current branch).
+
+        A pure function of its arguments (the arm's kinematics never change at run time), so the
+        last few answers are kept: the kinematic checks of a descent ask for the same pose again.
+        """
+        pos, mat, q0 = np.asarray(pos, float), np.asarray(mat, float), np.asarray(q0, float)
         rest = REST if rest is None else np.asarray(rest, float)
-        q = np.clip(np.asarray(q0, float).copy(), LIMITS[:, 0], LIMITS[:, 1])
-        pos, mat = np.asarray(pos, float), np.asarray(mat, float)
+        key = (pos.tobytes(), mat.tobytes(), q0.tobytes(), iters, damping, rest.tobytes())
+        memo = self._memo
+        r = memo.get(key)
+        if r is None:
+            r = memo[key] = self._solve(pos, mat, q0, iters, damping, rest)
+            if len(memo) > MEMO:
+                memo.popitem(last=False)
+        else:
+            memo.move_to_end(key)
+        return r._replace(q=r.q.copy())
+
+    def _solve(self, pos, mat, q0, iters, damping, rest) -> IKResult:
+        q = np.clip(q0.copy(), LIMITS[:, 0], LIMITS[:, 1])
         mat_l = mat.tolist()
         damp = damping * damping * np.eye(6)
         m, d, qsel, dadr, jp, jr = self.m, self.d, self._qsel, self.dadr, self._jp, self._jr

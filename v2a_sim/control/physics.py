@@ -286,13 +286,18 @@ class Physics:
         g = self.data.contact.geom[:n]
         return g[:, 0], g[:, 1]
 
-    def arm_touches(self) -> set:
-        """Objects any arm geom is in contact with (one table lookup over the active contacts)."""
-        n = self.data.ncon
+    def arm_touches(self, data=None) -> set:
+        """Objects any arm geom is in contact with (one table lookup over the active contacts).
+
+        ``data``: another MjData of this model (a scratch copy for kinematic checks after
+        ``mj_fwdPosition``) instead of the simulation's.
+        """
+        d = self.data if data is None else data
+        n = d.ncon
         if n == 0:
             return set()
         pair = self._arm_pair_l  # plain lists: cheaper than numpy on the few contacts right after mj_step
-        out = {pair[a][b] for a, b in self.data.contact.geom[:n].tolist()}
+        out = {pair[a][b] for a, b in d.contact.geom[:n].tolist()}
         out.discard(-1)
         return out
 
