@@ -266,6 +266,21 @@ def _mesh(spec, name, part):
     spec.add_mesh(name=name, uservert=part.vert.ravel().tolist(), userface=part.face.ravel().tolist())
 
 
+def open_container(obj, meshes):
+    """``meshes``, with the procedural open container's hulls when a lidded pack object's hulls close
+    its opening (the food boxes' and kettles' V-HACD hulls are solid up to the lid plane, so nothing
+    could be put in them): the lid then covers the procedural walls, the visual mesh stays the pack's."""
+    if not obj.aff.lid or meshes.source != "pack":
+        return meshes
+    ex, ey, ez = obj.bbox
+    c = np.array([[_cavity_x(obj), 0.0]])
+    if top_heights(meshes.hulls, c)[0] < ez - 0.5 * obj.aff.depth:
+        return meshes  # open: a part reaches half the inner depth (the pots)
+    from . import meshes as meshes_mod
+    proc = meshes_mod.for_object(obj, "procedural")
+    return proc._replace(visual=meshes.visual)
+
+
 def add(spec, obj, meshes, palette) -> ObjectInfo:
     """Add scene object ``obj`` (engine SceneObject) with mesh set ``meshes``."""
     name = f"obj{obj.index}"
@@ -278,6 +293,8 @@ def add(spec, obj, meshes, palette) -> ObjectInfo:
     _geom(body, spec.find_default("visual"), name=f"{name}_visual", type=_gt("MESH"),
           meshname=f"{name}_visual", material=mat)
     kw = _collision_kw(obj)
+    source = meshes.source  # where the visual mesh comes from
+    meshes = open_container(obj, meshes)
     for k, hull in enumerate(meshes.hulls):
         _mesh(spec, f"{name}_hull{k}", hull)
         _geom(body, spec.find_default("collision"), name=f"{name}_collision{k}", type=_gt("MESH"),
@@ -292,7 +309,7 @@ def add(spec, obj, meshes, palette) -> ObjectInfo:
     parts = LID_FRACTION * total * bool(lid) + BUTTON_KG * bool(button) + RATTLE_FRACTION * total * bool(rattle)
     _set_mass(body, max(total - parts, 0.2 * total), ex, ey, ez, 0.4 * ez)
     _, r, floor, level = liquid_geometry(obj) if liquid else (0, 0.0, 0.0, 0.0)
-    return ObjectInfo(obj.index, name, lid, button, liquid, rattle, r, floor, level, meshes.source)
+    return ObjectInfo(obj.index, name, lid, button, liquid, rattle, r, floor, level, source)
 
 
 def set_fill(model, info: ObjectInfo, fraction: float) -> float:
