@@ -46,16 +46,22 @@ def hull(points) -> Poly:
     if len(pts) <= 2:
         return tuple(pts)
 
-    def half(seq):
-        out = []
-        for p in seq:
-            while len(out) >= 2 and _cross(out[-2], out[-1], p) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(pts), half(reversed(pts))
+    lower, upper = _half(pts), _half(reversed(pts))
     return tuple(lower[:-1] + upper[:-1])
+
+
+def _half(seq) -> list:
+    out = []
+    for p in seq:
+        px, py = p
+        while len(out) >= 2:
+            (ox, oy), (ax, ay) = out[-2], out[-1]
+            if (ax - ox) * (py - oy) - (ay - oy) * (px - ox) <= 0:  # _cross(o, a, p) <= 0
+                out.pop()
+            else:
+                break
+        out.append(p)
+    return out
 
 
 def sweep(poly: Poly, dx: float, dy: float) -> Poly:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import lru_cache
 from pathlib import Path
 
@@ -112,14 +112,26 @@ def _object(catalogue, i: int, d: dict) -> SceneObject:
     weight_gt = float(d.get("weight_gt", inst.get("weight_g", 100.0)))
     shape = str(d.get("shape", inst.get("shape", "")))
     try:
-        aff = _derive(catalogue, category, shape, material, colour, tuple(float(v) for v in bbox),
+        box = tuple(float(v) for v in bbox)
+        aff = _derive(catalogue, category, shape, material, colour, box,
                       movability, stackable, stack_base, weight_gt, scale)
     except CatalogueError as exc:
         raise SceneError(f"object {i} ({file}): {exc}") from None
-    return SceneObject(i, file, category, name, shape, size, colour, material, movability,
-                       str(d.get("weight", inst.get("weight_class", ""))), weight_gt, x, y, z,
-                       _yaw(q), tuple(float(v) for v in bbox), scale, stackable, stack_base,
-                       bool(d.get("pickupable", inst.get("pickupable", True))), aff)
+    return _scene_object(i, file, category, name, shape, size, colour, material, movability,
+                         str(d.get("weight", inst.get("weight_class", ""))), weight_gt, x, y, z,
+                         _yaw(q), box, scale, stackable, stack_base,
+                         bool(d.get("pickupable", inst.get("pickupable", True))), aff)
+
+
+_FIELDS = tuple(f.name for f in fields(SceneObject))
+
+
+def _scene_object(*values) -> SceneObject:
+    """SceneObject(*values) without the frozen dataclass's one object.__setattr__ per
+    field (half the cost of reading an object): the same instance dict, filled at once."""
+    o = object.__new__(SceneObject)
+    o.__dict__.update(zip(_FIELDS, values))
+    return o
 
 
 @lru_cache(maxsize=8192)

@@ -57,3 +57,32 @@ def test_footprints_give_the_same_floats(x1, y1, t1, a1, b1, x2, y2, t2, a2, b2,
     assert geo.fp_box_gap(S, B) == geo.box_gap(sw, pb)
     assert geo.fp_separated(S, B) == geo._separated(sw, pb)
     assert geo.fp_gap(S, B) == geo.gap(sw, pb)
+
+
+def _reference_hull(points):
+    """Andrew's monotone chain as written before geometry.hull was inlined."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return tuple(pts)
+
+    def half(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and geo._cross(out[-2], out[-1], p) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(reversed(pts))
+    return tuple(lower[:-1] + upper[:-1])
+
+
+@settings(max_examples=1000, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([0.0, 0.1, 0.2, -0.1]) | coord,
+                          st.sampled_from([0.0, 0.1, 0.2, -0.1]) | coord), max_size=10),
+       coord, coord, yaw, size, size, step)
+def test_hull_is_the_reference_hull(points, x, y, t, a, b, d):
+    assert geo.hull(points) == _reference_hull(points)
+    sw = geo.rect(x, y, t, a, b)
+    sw = sw + tuple((px + d[0], py + d[1]) for px, py in sw)
+    assert geo.hull(sw) == _reference_hull(sw)
