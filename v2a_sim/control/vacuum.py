@@ -9,6 +9,8 @@ opposite wrenches on cup and part along the cup axis) is the sim module's.
 """
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from v2a_sim.sim import suction
@@ -34,7 +36,10 @@ def touching(model, data):
     return body, c.pos[:n][mask][bodies == body].mean(axis=0)
 
 
-_SEAL: dict = {}  # id(data) -> (body, orientation of the part in the cup's frame at sealing)
+# MjData -> (time, body, orientation of the part in the cup's frame at sealing).  Weakly keyed
+# on the data (an id(data) key let a new rollout inherit a dead one's seal), and a seal whose
+# time is after this tick's (a reset, or a new rollout on the same data) is stale.
+_SEAL = weakref.WeakKeyDictionary()
 
 
 def apply(model, data, on: bool, force: float) -> int:
@@ -49,16 +54,18 @@ def apply(model, data, on: bool, force: float) -> int:
     cup_body = suction._ids(model)[1]
     pulled = suction._release(data, cup_body)
     if not on:
-        _SEAL.pop(id(data), None)
+        _SEAL.pop(data, None)
         return -1
     body, point = touching(model, data)
     if body < 0 or model.body_rootid[body] == 0 or model.body_weldid[body] == 0:
-        _SEAL.pop(id(data), None)
+        _SEAL.pop(data, None)
         return -1
     rc, rb = data.xmat[cup_body].reshape(3, 3), data.xmat[body].reshape(3, 3)
-    seal = _SEAL.get(id(data))
-    if seal is None or seal[0] != body:
-        seal = _SEAL[id(data)] = (body, rc.T @ rb)
+    last = _SEAL.get(data)
+    if last is None or last[1] != body or last[0] > data.time:
+        last = (0.0, body, rc.T @ rb)
+    _SEAL[data] = last = (float(data.time), last[1], last[2])
+    seal = last[1:]
     pull = -force * rc[:, 2]
     for b, f in ((body, pull), (cup_body, -pull)):
         data.xfrc_applied[b, :3] += f

@@ -14,6 +14,7 @@ cup's margin (4 mm; such contacts are detected but carry no force).
 """
 from __future__ import annotations
 
+import weakref
 from typing import NamedTuple
 
 import numpy as np
@@ -27,7 +28,10 @@ class Hold(NamedTuple):
     force: float  # newtons applied
 
 
-_PULLED: dict = {}  # id(data) -> body ids pulled on the last call
+# MjData -> (its time, body ids pulled on the last call).  Weakly keyed on the data itself: an
+# id(data) key outlived its MjData, and a new one at the same address inherited stale body ids
+# (an IndexError on a smaller model); a data whose clock went back (reset) starts clean.
+_PULLED = weakref.WeakKeyDictionary()
 
 
 def _ids(model):
@@ -36,10 +40,13 @@ def _ids(model):
 
 
 def _release(data, cup_body) -> set:
-    pulled = _PULLED.setdefault(id(data), set())
+    t, pulled = _PULLED.get(data, (-1.0, set()))
+    if data.time < t:
+        pulled = set()  # reset: the wrenches were cleared with the state
     for b in pulled | {cup_body}:
         data.xfrc_applied[b] = 0.0
-    pulled.clear()
+    pulled = set()
+    _PULLED[data] = (float(data.time), pulled)
     return pulled
 
 
