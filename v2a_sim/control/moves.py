@@ -26,6 +26,7 @@ HOVER = 0.015  # fingertips above an object's top when not straddling it
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
 HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
 TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch the hand (see _push_pose)
+TIP_RATIO = 1.5  # ... when they are also this many times taller than wide (a toaster is not)
 
 
 def controller(op: str):
@@ -324,7 +325,8 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
     neighbours; the cheap geometric choice when none is clear.
 
     The hand body is 5 cm wide, 1.5 cm wider than the closed fingers, and starts 4.5 cm above the
-    tcp: on an object taller than ``TALL_M`` it would push the upper part and tip a glass over.
+    tcp: on an object taller than ``TALL_M`` (and ``TIP_RATIO`` times its width) it would push the
+    upper part and tip a glass over.
     There the hand pitches ``PUSH_TILT`` about the finger axis, fingertips forward, which puts the
     hand body behind the fingers' face.
     """
@@ -345,7 +347,7 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
         free = allowed - {i}
         path = [(p, allowed) for p in over] + [(p, free) for p in drop[:-1]] + [(p, allowed) for p in stroke]
         for y in yaws:
-            tilt = _push_tilt(y, u) if h >= TALL_M else 0.0
+            tilt = _push_tilt(y, u) if h >= TALL_M and h >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2]) else 0.0
             mat = ik_mod.down_mat(y, tilt, "y") if tilt else ik_mod.down_mat(y)
             if path_hits(rig, [(p, mat, a) for p, a in path], allowed, fingers=0.0) == set():
                 return y, z, tilt
