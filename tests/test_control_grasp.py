@@ -123,3 +123,19 @@ def test_tilted_push_is_deterministic():
         physical(ph, plan, "push_dir", [0], {"direction": "front"})
         finals.append(ph.data.qpos.copy())
     assert np.max(np.abs(finals[0] - finals[1])) < 1e-9
+
+
+def test_suction_bookkeeping_restarts_when_the_clock_goes_back():
+    """The bodies the cup pulled are remembered per MjData (weakly) with its time: after a reset
+    nothing stale is released (an id(data) key had let a new data inherit a dead one's body ids,
+    an IndexError on a smaller model)."""
+    from v2a_sim.sim import suction
+    ph = new(scene(("plate1", 0.5, 0.0, 0.0)))
+    m, d = ph.model, ph.data
+    cup = suction._ids(m)[1]
+    mujoco.mj_step(m, d)
+    suction._release(d, cup).add(m.nbody + 5)  # a body id this model does not have
+    mujoco.mj_resetData(m, d)
+    suction._release(d, cup)  # must not index the stale id
+    mujoco.mj_step(m, d)
+    assert not suction._release(d, cup)
