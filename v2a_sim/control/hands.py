@@ -25,7 +25,7 @@ CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
 FLIP_TRIES = 6  # reachable flip poses tried for one whose path is clear of the other objects
-HOLD_N, HOLD_RAMP = 36.0, 10  # suction pull once sealed (the cup's full 36 N), reached over 10 ticks
+HOLD_N, HOLD_X, HOLD_RAMP = 36.0, 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's 36 N, over 10 ticks
 
 
 def _lowered_empty(rig) -> int:
@@ -81,13 +81,15 @@ def grasp(rig, grip: str) -> dict:
                 break
             rig.go([p[0], p[1], p[2] - 0.003 * k], speed=0.1, allowed=rig.allowed(i), settle=2, tol=None)
         # vacuum regulated to 8x the object's catalogue weight (a full 36 N pull flings light parts)
-        weak = max(4.0, 8.0 * G * ph.scene.objects[i].aff.mass_g / 1000.0)
+        weight = G * ph.scene.objects[i].aff.mass_g / 1000.0
+        weak = max(4.0, 8.0 * weight)
+        hold = min(HOLD_N, max(weak, HOLD_X * weight))
         ph.set_suction(0.06, on=True, force=weak)
         rig.tick(15, rig.allowed(i))
         for k in range(1, HOLD_RAMP + 1):  # sealed and settled: the pump runs up to its full hold
             if not ph.cup_touches(i):
                 break
-            ph.set_suction(0.06, on=True, force=weak + (HOLD_N - weak) * k / HOLD_RAMP)
+            ph.set_suction(0.06, on=True, force=weak + (hold - weak) * k / HOLD_RAMP)
             rig.tick(1, rig.allowed(i))
         if not ph.cup_touches(i):
             ph.set_suction(0.0, on=False)
