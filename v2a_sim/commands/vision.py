@@ -28,7 +28,7 @@ def register(sub) -> None:
     t = vs.add_parser("train", help="train SegNet then the attribute ResNet-34 on DIR/train (val for selection)")
     t.add_argument("--data", required=True, metavar="DIR")
     t.add_argument("--out", required=True, metavar="CKPT")
-    t.add_argument("--config", default="short", help="short (<=15 min), small (<=60 min), full, tiny")
+    t.add_argument("--config", default="short", help="short (10 min), small (22 min), medium (33 min CPU), full, tiny")
     t.add_argument("--seed", type=int)
     t.add_argument("--train-limit", type=int, metavar="N", help="use the first N rendered train scenes")
     t.add_argument("--seg-epochs", type=int)

@@ -39,6 +39,10 @@ CONFIGS = {
     "short": Config(seg_epochs=5, attr_epochs=6, train_limit=600),
     # <= 60 min on the 2-core machine: ~600 train scenes at 240x160.
     "small": Config(seg_epochs=15, attr_epochs=20, train_limit=600),
+    # 1,500 train scenes at 240x160 (more scenes beat more epochs at an equal budget: short vs.
+    # the 300-scene run). Measured: 33 min of CPU (one thread), 65.7 min wall on the 2-core
+    # machine while others' jobs kept the load at 4-6 (docs/vision.md); test 90.8 %.
+    "medium": Config(seg_epochs=10, attr_epochs=8, train_limit=1500),
     # The full configuration: the original ResNet-34 width, 480x320 renders, all train scenes.
     "full": Config(seg_width=32, attr_width=64, crop=96, seg_epochs=40, attr_epochs=40),
     # Seconds, for tests.
