@@ -6,9 +6,10 @@ the same number of bare ``mj_step`` calls timed on the same model and data
 in the same run.  Prints one JSON line: median and p90 wall seconds per
 rollout (model build excluded, reported apart), simulated seconds, and
 ``overhead`` = rollout wall / the wall of bare ``mj_step`` replaying the
-rollout's recorded inputs (controls, suction wrenches, grip force limits and
-fills) open loop on the same model and data: the same motion and contacts
-without the controllers' Python.  ``replay_max_dev`` is the largest
+rollout's recorded inputs (controls, suction wrenches, and the run-time model
+edits: grip force limits, arm gains, fills) open loop on the same model and data: the same motion and contacts
+without the controllers' Python (``overhead_cpu``: the same ratio in process CPU
+time, which other jobs on shared cores disturb less).  ``replay_max_dev`` is the largest
 difference of the final qpos/qvel between a rollout and its replay (0 when
 the replay is faithful).
 """
@@ -21,11 +22,13 @@ import statistics
 import sys
 import time
 
+import numpy as np
+
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 
 def bare(ph, log) -> float:
-    """Bare mj_step replaying a rollout's recorded inputs open loop: the same motion and contacts.
+    """(wall, CPU) seconds of bare mj_step replaying a rollout's recorded inputs open loop: the same motion and contacts.
 
     Each logged tick is (ctrl, xfrc_applied or None, model edits or None), see
     ``Physics._record``: the controls, the suction wrenches and the run-time
@@ -37,32 +40,36 @@ def bare(ph, log) -> float:
     from v2a_sim.control.physics import SUBSTEPS
     ph.reset()
     m, d = ph.model, ph.data
-    wall, pulled = 0.0, False
-    t0 = time.perf_counter()
+    spent, pulled = np.zeros(2), False
+    t0 = _clock()
     for c, x, e in log:
         if e is not None:
-            wall += time.perf_counter() - t0
+            spent += _clock() - t0
             ph.apply_edits(e)
-            t0 = time.perf_counter()
+            t0 = _clock()
         d.ctrl[:] = c
         if x is not None or pulled:
             d.xfrc_applied[:] = 0.0 if x is None else x
             pulled = x is not None
         mujoco.mj_step(m, d, nstep=SUBSTEPS)
-    return wall + time.perf_counter() - t0
+    return spent + _clock() - t0
+
+
+def _clock() -> np.ndarray:
+    """(wall, CPU) seconds: CPU time is less disturbed when other jobs share the cores."""
+    return np.array([time.perf_counter(), time.process_time()])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    import numpy as np
     import control_cases as cc
     from engine import tasks
     from v2a_sim.control.physics import new
     from v2a_sim.control.rollout import physical
     names = [t for t in sorted(tasks.TASKS, key=lambda n: tasks.TASKS[n].id) if t not in cc.UNSUPPORTED]
-    walls, sims, ratios, builds, ok, dev = [], [], [], [], 0, 0.0
+    walls, sims, ratios, cpu_ratios, builds, ok, dev = [], [], [], [], [], 0, 0.0
     for name in names:
         rec, tg, p, plan = cc.case(name)
         t0 = time.perf_counter()
@@ -70,16 +77,18 @@ def main() -> None:
         builds.append(time.perf_counter() - t0)
         for _ in range(args.repeat):
             ph.ctrl_log = None
-            t0 = time.perf_counter()
+            t0 = _clock()
             v, _, _ = physical(ph, list(plan), name, tg, p)
-            w = time.perf_counter() - t0
+            w, cpu = _clock() - t0
             walls.append(w)
             sims.append(ph.sim_time)
             ph.ctrl_log = []
             physical(ph, list(plan), name, tg, p)  # again, recording the inputs for the baseline
             log, ph.ctrl_log = ph.ctrl_log, None
             end = ph.snapshot()
-            ratios.append(w / bare(ph, log))
+            b = bare(ph, log)
+            ratios.append(w / b[0])
+            cpu_ratios.append(cpu / b[1])
             dev = max(dev, float(np.abs(ph.snapshot() - end).max()))
             ok += bool(v.success)
     walls.sort()
@@ -88,6 +97,7 @@ def main() -> None:
         "median_wall_s": round(statistics.median(walls), 4), "p90_wall_s": round(walls[int(0.9 * (len(walls) - 1))], 4),
         "median_sim_s": round(statistics.median(sims), 3), "median_build_s": round(statistics.median(builds), 3),
         "overhead_vs_mj_step": round(statistics.median(ratios), 3),
+        "overhead_cpu": round(statistics.median(cpu_ratios), 3),
         "replay_max_dev": float(f"{dev:.3g}"), "target_median_wall_s": 0.5,
         "target_overhead": 1.3}))
 
