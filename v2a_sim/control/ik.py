@@ -75,7 +75,11 @@ class IK:
         self.site = physics.tcp
         self._jp = np.zeros((3, self.m.nv))
         self._jr = np.zeros((3, self.m.nv))
-        self._qsel = _span(self.qadr)
+        self._qsel, self._dsel = _span(self.qadr), _span(self.dadr)
+        # the 6 x n Jacobian in column-major order, as np.vstack of the fancy-indexed rows made it
+        # (BLAS rounds by layout, so this keeps the bits), and the 6-vector error: filled each iteration
+        self._jac = np.empty((len(self.dadr), 6)).T
+        self._err = np.empty(6)
         self._memo = collections.OrderedDict()  # (arguments) -> IKResult, the last MEMO solves
         self._xpos = self.d.site_xpos[self.site]  # live views of the scratch data's tcp pose
         self._xmat = self.d.site_xmat[self.site].reshape(3, 3)
@@ -109,7 +113,8 @@ class IK:
         q = np.clip(q0.copy(), LIMITS[:, 0], LIMITS[:, 1])
         mat_l = mat.tolist()
         damp = damping * damping * np.eye(6)
-        m, d, qsel, dadr, jp, jr = self.m, self.d, self._qsel, self.dadr, self._jp, self._jr
+        m, d, qsel, dsel, jp, jr = self.m, self.d, self._qsel, self._dsel, self._jp, self._jr
+        jac, err = self._jac, self._err
         lo, hi = LIMITS[:, 0], LIMITS[:, 1]
         tol_p, tol_r = POS_TOL * 0.25, ROT_TOL * 0.25
         for _ in range(iters):
@@ -121,8 +126,8 @@ class IK:
                 break
             mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, jp, jr, self.site)
-            jac = np.concatenate((jp[:, dadr], jr[:, dadr]))  # as vstack; fancy indexing: this layout, these bits
-            err = np.concatenate([e_pos, dq_rot])
+            jac[:3], jac[3:] = jp[:, dsel], jr[:, dsel]
+            err[:3], err[3:] = e_pos, dq_rot
             jinv = jac.T @ _inv(jac @ jac.T + damp)
             bias = 0.05 * (rest - q)
             dq = jinv @ err + bias - jinv @ (jac @ bias)
