@@ -109,14 +109,14 @@ def _setup(rig, i: int, z: float, yaw: float | None = None):
     return allowed, ik_mod.down_mat(rig.yaw)
 
 
-def reachable_yaw(rig, yaw: float, points) -> float:
+def reachable_yaw(rig, yaw: float, points, strict: bool = False):
     """``yaw`` or ``yaw + pi`` (the closed fingers are the same either way): the first whose
-    pointing-down poses at ``points`` IK reaches, else ``yaw``."""
+    pointing-down poses at ``points`` IK reaches, else ``yaw`` (None when ``strict``)."""
     for y in (yaw, yaw + math.pi):
         mat = ik_mod.down_mat(y)
         if all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):
             return y
-    return yaw
+    return None if strict else yaw
 
 
 def turn_to(rig, yaw: float, allowed, exact: bool = False) -> bool:
@@ -190,6 +190,20 @@ def _ey(lid: Lid) -> np.ndarray:
     return np.array([-lid.ex[1], lid.ex[0], 0.0])
 
 
+def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:
+    """(lever end, finger yaw): the end with the most room whose path IK reaches at a yaw of the
+    two along the lid, else the other end, else the roomier one as it is."""
+    first = _lever_side(rig, i, lid)
+    for side in (first, -first):
+        over = rod_on_lever(lid, rig.ph.lid_angle(i), side)
+        path = [over + [0.0, 0.0, 0.01], rod_on_lever(lid, 0.9, side), rod_on_lever(lid, OPEN_GOAL, side),
+                [over[0], over[1], high]]
+        yaw = reachable_yaw(rig, rig.ph.obj_yaw(i), path, strict=True)
+        if yaw is not None:
+            return side, yaw
+    return first, rig.ph.obj_yaw(i)
+
+
 def _lever_side(rig, i: int, lid: Lid) -> float:
     """The lever end where the hand (a 20 x 5 cm bar along the lid, over the lever tip) keeps farthest
     from the other objects' footprints (the robot's side on a tie)."""
@@ -218,10 +232,9 @@ def push_open(rig, i: int) -> float:
     yaw0 = rig.yaw
     lid = lid_of(ph, i)
     high = lid.hinge[2] + lid.lever_len + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
-    side = _lever_side(rig, i, lid)
+    side, yaw = _lever_and_yaw(rig, i, lid, high)
     over = rod_on_lever(lid, ph.lid_angle(i), side)
-    path = [over + [0.0, 0.0, 0.01], rod_on_lever(lid, OPEN_GOAL, side), [over[0], over[1], high]]
-    allowed, _ = _setup(rig, i, high, reachable_yaw(rig, ph.obj_yaw(i), path))
+    allowed, _ = _setup(rig, i, high, yaw)
     mat = ik_mod.down_mat(rig.yaw)
     rig.go([over[0], over[1], high], mat, allowed=allowed)
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
