@@ -6,7 +6,9 @@ plus mutated copies (a token deleted, two swapped, one replaced). Checking
 runs on freshly built worlds (cold caches, construction timed), with the
 cyclic GC on: that is the headline ``plans_per_s``, the best of ``passes``
 passes (the machine is shared; the best pass is the one its neighbours slowed
-least), and ``plans_per_s_median`` the median pass. ``plans_per_s_gc_frozen``
+least), and ``plans_per_s_median`` the median pass; ``plans_per_s_cpu_time``
+divides by the best pass's CPU time instead (the time it waited for a core
+left out). ``plans_per_s_gc_frozen``
 is the same after ``gc.freeze()`` (as ``v2a evaluate`` does once its data is
 loaded), and ``plans_per_s_repeat_memoised`` re-checks the same plans on the
 same worlds, so it measures the prefix-trie memo, not the rules. The baseline
@@ -76,14 +78,15 @@ def time_planner(jobs):
 
 
 def time_checks(by_scene, warm):
-    steps, n, t0 = 0, 0, time.perf_counter()
+    """(plans, steps, wall seconds, CPU seconds of this process) of one pass."""
+    steps, n, t0, c0 = 0, 0, time.perf_counter(), time.process_time()
     for rec, plans in by_scene:
         w = warm[id(rec)] if warm else World(scene.from_record(rec))
         for name, tg, p, plan in plans:
             v = checker.check(w, plan, name, tg, p)
             steps += len(plan) if v.step is None else v.step + 1
             n += 1
-    return n, steps, time.perf_counter() - t0
+    return n, steps, time.perf_counter() - t0, time.process_time() - c0
 
 
 def frozenset_replay(by_scene):
@@ -108,10 +111,11 @@ def main(n_scenes: int = 300, seed: int = 0, passes: int = 3) -> dict:
             grouped.setdefault(id(rec), (rec, []))[1].extend((name, tg, p, pl) for pl in plans)
     by_scene = list(grouped.values())
     time_checks(by_scene, None)  # warm the process-wide token and affordance memos once
-    cold, base = [], []
+    cold, cpu, base = [], [], []
     for _ in range(passes):  # interleaved, so a busy moment of the machine hits both
-        n, steps, t = time_checks(by_scene, None)
+        n, steps, t, c = time_checks(by_scene, None)
         cold.append(t)
+        cpu.append(c)
         base.append(frozenset_replay(by_scene))
     gc.collect()
     gc.freeze()  # what v2a evaluate does after loading: long-lived objects leave the GC's scans
@@ -123,6 +127,7 @@ def main(n_scenes: int = 300, seed: int = 0, passes: int = 3) -> dict:
     best, med = min(cold), statistics.median(cold)
     out = {"benchmark": "engine_throughput", "scenes": n_scenes, "plans_checked": n, "passes": passes,
            "plans_per_s": round(n / best), "plans_per_s_median": round(n / med),
+           "plans_per_s_cpu_time": round(n / min(cpu)),
            "plans_per_s_gc_frozen": round(n / frozen),
            "plans_per_s_repeat_memoised": round(n / warm),
            "us_per_step": round(best / steps * 1e6, 3),
