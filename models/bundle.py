@@ -70,7 +70,7 @@ class Bundle:
         self.net.eval()
         out, cache = [], {}
         with torch.no_grad():
-            for b in batches(items, lambda it: self.encode(it, False), batch_size):
+            for b in batches(items, lambda it: self.encode(it, False), batch_size, scene_dim=self.feat.dim):
                 ids, _ = decode.run(self.net, b, self.mask, self.config["max_len"], slots=self.slots())
                 out += self.plans(ids, b.items, cache)
         return out

@@ -89,13 +89,16 @@ def pad(seqs: list, value: int = PAD) -> tuple:
     return out, lens
 
 
-def pad_scenes(vecs: list) -> tuple:
-    """(B x N x D float tensor, object counts) of per-object attribute vectors."""
+def pad_scenes(vecs: list, dim: int | None = None) -> tuple:
+    """(B x N x D float tensor, object counts) of per-object attribute vectors. A scene with
+    no objects (an inferred scene where nothing was detected) has count 0 and one zero slot,
+    which the networks mask; ``dim`` is needed only when every scene of the batch is empty."""
     n = torch.tensor([len(v) for v in vecs], dtype=torch.long)
-    dim = len(vecs[0][0])
-    out = torch.zeros((len(vecs), int(n.max()), dim))
+    dim = next((len(v[0]) for v in vecs if v), dim or 0)
+    out = torch.zeros((len(vecs), max(1, int(n.max())), dim))
     for b, v in enumerate(vecs):
-        out[b, :len(v)] = torch.tensor(v, dtype=torch.float32)
+        if v:
+            out[b, :len(v)] = torch.tensor(v, dtype=torch.float32)
     return out, n
 
 
@@ -108,7 +111,7 @@ class Batch(NamedTuple):
     target: torch.Tensor | None  # B x T, <eos>-terminated, PAD beyond
 
 
-def batches(items: list, encode, size: int, shuffle_seed: int | None = None) -> list:
+def batches(items: list, encode, size: int, shuffle_seed: int | None = None, scene_dim: int | None = None) -> list:
     """Batches of ``size``; ``encode(item) -> (text ids, scene vectors, target ids | None)``."""
     order = list(range(len(items)))
     if shuffle_seed is not None:
@@ -118,7 +121,7 @@ def batches(items: list, encode, size: int, shuffle_seed: int | None = None) -> 
         chunk = [items[i] for i in order[k:k + size]]
         enc = [encode(it) for it in chunk]
         text, tl = pad([e[0] for e in enc])
-        scene, n = pad_scenes([e[1] for e in enc])
+        scene, n = pad_scenes([e[1] for e in enc], scene_dim)
         tgt = pad([e[2] for e in enc])[0] if enc[0][2] is not None else None
         out.append(Batch(chunk, text, tl, scene, n, tgt))
     return out

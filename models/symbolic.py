@@ -75,6 +75,8 @@ def _world(record: dict, cache: dict) -> tuple:
 def run_program(program: list, record: dict, cache: dict) -> Outcome:
     """Execute a program (dataset node schema) on a scene record and plan its task."""
     from v2a_sim.dataset import programs
+    if not record.get("objects"):  # an inferred scene where nothing was detected
+        return Outcome(["INVALID"], "the scene has no objects to refer to")
     sc, w = _world(record, cache)
     try:
         ex = programs.execute(program, sc)

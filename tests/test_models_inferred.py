@@ -118,3 +118,26 @@ def test_predict_scenes_maps_through_gt_index(trained, tmp_path, capsys):
     raw_wins = sum(s == "success" and v for s, v in zip(_statuses(root, raw), valid))
     assert wins >= 3, "the tiny model must complete some valid instructions for the test to mean anything"
     assert raw_wins < wins
+
+
+def test_scenes_with_nothing_detected(trained, tmp_path):
+    """An inferred scene can be empty: the models still answer; nothing can be pointed at."""
+    from models import bundle, data
+    root, ns_ckpt = trained
+    mam_ckpt = tmp_path / "mam.pt"
+    assert cli.main(["train", "--model", "mam", "--data", str(root), "--out", str(mam_ckpt), "--config", "tiny",
+                     "--epochs", "1"]) == 0
+    recs = ev_data.read_jsonl(root / "test" / "scenes.jsonl", "scenes")
+    empty = {r["index"]: {"index": r["index"], "inferred": True, "objects": []} for r in recs}
+    items = data.load(root, "test", scenes_from=empty)
+    gt = {r["index"]: r for r in recs}
+    for ckpt in (ns_ckpt, mam_ckpt):
+        b = bundle.load(ckpt)
+        plans, phantoms = inferred.to_ground_truth(b.kind, items, b.predict(items), gt)
+        assert len(plans) == len(items)
+        if b.kind == "neuro_symbolic":
+            assert all(p == ["INVALID"] for p in plans)  # no reference resolves in an empty scene
+        for it, p in zip(items, plans):  # any object token names a phantom, past the gt scene
+            n = len(gt[it.q["scene_index"]]["objects"])
+            assert all(int(t[6:] if t.startswith("move::") else t[7:]) >= n for t in p
+                       if t.split("::")[0] in ("move", "avoid") and t.split("::")[1].isdigit())

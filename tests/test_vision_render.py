@@ -112,3 +112,36 @@ def test_infer_from_one_rendered_scene_file(rendered, checkpoint, tmp_path):
     assert cli.main(["vision", "infer", "--frames", str(frames), "--ckpt", str(checkpoint), "--out", str(out)]) == 0
     got = json.loads(out.read_text())
     assert got["inferred"] is True and all(o["gt_index"] is None for o in got["objects"])
+
+
+def test_inferred_scenes_feed_evaluate_through_a_model(checkpoint, tmp_path, capsys):
+    """Issue 7's chain: render a dataset split, infer its scenes, a model plans on them, and
+    `v2a evaluate` judges the plans (mapped through gt_index) on the ground-truth scenes."""
+    from models import fixture
+    from v2a_sim import cli
+    ds = fixture.write(tmp_path / "ds", seed=2, scenes_per_split=3)
+    assert cli.main(["render", "--data", str(ds), "--split", "test", "--width", "120", "--height", "80"]) == 0
+    inf = tmp_path / "inf" / "test" / "scenes.jsonl"
+    assert cli.main(["vision", "infer", "--data", str(ds), "--split", "test", "--ckpt", str(checkpoint),
+                     "--out", str(inf)]) == 0
+    model = tmp_path / "mam.pt"
+    assert cli.main(["train", "--model", "mam", "--data", str(ds), "--out", str(model), "--config", "tiny",
+                     "--epochs", "1"]) == 0
+    preds = tmp_path / "p.jsonl"
+    capsys.readouterr()
+    assert cli.main(["predict", "--model", str(model), "--data", str(ds), "--split", "test", "--out", str(preds),
+                     "--scenes", str(inf)]) == 0
+    info = json.loads(capsys.readouterr().out)
+    gt = {r["index"]: r for r in map(json.loads, (ds / "test" / "scenes.jsonl").read_text().splitlines())}
+    qs = [json.loads(line) for line in (ds / "test" / "instructions.jsonl").read_text().splitlines()]
+    rows = [json.loads(line) for line in preds.read_text().splitlines()]
+    past = 0
+    for q, r in zip(qs, rows):
+        n = len(gt[q["scene_index"]]["objects"])
+        idx = [int(t.split("::")[1]) for t in r["plan"] if t.split("::")[0] in ("move", "avoid")
+               and t.split("::")[1].isdigit()]
+        past += any(i >= n for i in idx)
+    assert past == info["phantom_plans"]  # only phantoms point past the ground-truth scene
+    assert cli.main(["evaluate", "--data", str(ds), "--split", "test", "--predictions", str(preds)]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["n"] == len(qs) and rep["predictions"]["matched"] == len(qs)
