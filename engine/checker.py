@@ -46,9 +46,15 @@ def run(w: World, ops, state: State | None = None) -> tuple:
 
 def check(w: World, plan, task: str | None = None, targets=(), params=None) -> Verdict:
     """The engine's verdict on a plan; never raises for a bad plan."""
-    t = tasks_mod.get(task) if task else None
-    if t is not None:
-        targets, params = tasks_mod.validate(t, targets, params, w.n)
+    hit = _TASK_ARGS.get((task, targets, w.n)) if not params and type(targets) is tuple else None
+    if hit is not None:  # the common call: a task name, a targets tuple, no parameters
+        t, targets, params = hit
+    else:
+        t = tasks_mod.get(task) if task else None
+        if t is not None:
+            targets, params = tasks_mod.validate(t, targets, params, w.n)
+            if not params and len(_TASK_ARGS) < 100_000:
+                _TASK_ARGS[(task, targets, w.n)] = (t, targets, params)
     try:
         toks = plan if type(plan) is list else split(plan)  # read only: no copy needed
         if len(toks) == 1 and toks[0] == INVALID:
@@ -75,6 +81,7 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
     return _new(Verdict, (False, False, None, None, None, _NOT_DONE[t.name], s))
 
 
+_TASK_ARGS: dict = {}  # (task, targets, n) -> (Task, targets, params) once validated without params
 TRIE_LIMIT = 200_000  # memoised steps per world
 _VOCAB: dict = {}  # n -> frozenset of every valid token of an n-object scene (INVALID aside)
 
