@@ -1,22 +1,25 @@
-"""Controllers of ``open`` and ``close``: the lid turned on its hinge by a fingertip, through contact.
+"""Controllers of ``open`` and ``close``: the lid turned on its hinge by the fingertips, through contact.
 
-The hand keeps pointing down with its fingers closed (one 20 x 34 mm rod);
+The hand keeps pointing down with its fingers closed (one 34 x 20 mm fingertip);
 only the tcp position is commanded (IK at a fixed yaw), so the wrist never
-runs out of range.  A vertical rod can push a lid only sideways or down, so
-the lid's affordance is the tab standing on its free edge
-(``sim.objects.TAB_*``): pushing the tab towards the hinge at height h above
-the hinge axis turns the lid with torque F h, whatever its angle.
+runs out of range.  A pointing-down hand can press a lid only down or
+sideways, so the twin's lid carries what such a hand can work
+(``sim.objects``): a thumb lever beside each end of the hinge, behind it,
+and a tab on the free edge.
 
-- ``open``: the rod's hinge-side bottom edge follows the tab's outer face
-  round the hinge, in closed loop on the measured hinge angle (each target
-  leads it by ``LEAD``), past the vertical to ``OPEN_GOAL``; the rod lifts
-  off and the lid's own weight lays it on its stop (1.9 rad).
-- ``close``: the rod comes down behind the leaning lid and pushes the tab's
-  tip back over the vertical to ``CLOSE_GOAL``; the lid falls shut on the rim.
+- ``open``: the fingertips press the lever tip down round the hinge, in
+  closed loop on the measured hinge angle (the commanded lever angle runs at
+  most ``LAG`` ahead), past the vertical to ``OPEN_GOAL``; they hold it while
+  the lid settles on its stop (1.85 rad), lift off and return over the object.
+- ``close``: the fingertips come down behind the leaning lid and push the
+  tab's tip back over the vertical to ``CLOSE_GOAL``; the lid falls shut on its
+  damped hinge.
 
 The verdicts are read from the hinge joint; the preconditions mirror the
 engine's (hand lowered next to the object, gripper empty, a lid, not already
 open / closed).  After either, the hand hovers over the object again, lowered.
+docs/control.md (*Lids*) says why (suction turning the wrist, a knob pinch and
+a tab pushed towards the hinge failed) and what was measured.
 """
 from __future__ import annotations
 
@@ -34,7 +37,7 @@ from .rig import PhysFail
 
 OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open / closed
 OPEN_GOAL, CLOSE_GOAL = 1.78, 1.30  # push until the hinge reads this (the open stop is 1.85)
-PRESS_STEPS = 3  # steps pressing the face before the rod moves along the arc
+PRESS_STEPS = 3  # steps pressing before the fingertips move along the arc
 STEP_RAD = 0.08  # the commanded angle's advance per control step (about 1 rad/s)
 DEPTH = 0.002  # how far inside the pushed face the rod is commanded (the push)
 COMPLIANCE = 0.3  # arm servo gain scale while turning a lid
