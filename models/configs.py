@@ -10,6 +10,11 @@ too small for 3 % to mean anything: the supervised set is capped at the
 *number* of instructions the paper's 3 % amounts to (3,000), which on the
 medium preset is most of train. A 10-minute budget.
 
+``paper_small``: ``small``'s sizes and 10-minute budget with the paper's
+share: 3 % of train (at most 3,000). On the paper preset (train 99,876) that
+is 2,996 instructions, the paper protocol at a size this machine trains in
+minutes.
+
 ``tiny``: seconds, for tests.
 """
 from __future__ import annotations
@@ -29,6 +34,8 @@ CONFIGS = {
     "paper": dict(BASE),
     "small": dict(BASE, hidden=64, proj=64, sup_fraction=1.0, sup_max=3000, time_limit_s=600, epochs=40, patience=4,
                   val_max=500),
+    "paper_small": dict(BASE, hidden=64, proj=64, sup_fraction=0.03, sup_max=3000, time_limit_s=600, epochs=40,
+                        patience=4, val_max=500),
     "tiny": dict(BASE, emb=16, hidden=24, proj=24, sup_fraction=1.0, sup_max=200, epochs=3,
                  patience=3, batch=16, rl_batch=16, val_max=64, time_limit_s=60),
 }
