@@ -131,7 +131,7 @@ def gap(a: Poly, b: Poly) -> float:
 
 # ---------------------------------------------------------------- precomputed footprints
 # A footprint for repeated gap queries is a list [poly, frame or None, disc, box, axes,
-# edges]; the last three are filled by fp_detail() when an exact gap is first needed:
+# edges]; the last three are filled when first needed (fp_detail, fp_axes, fp_edges):
 # box = (min x, max x, min y, max y), axes = (nx, ny, lo, hi) per edge normal with the
 # polygon's own projection range, edges = (x, y, dx, dy, squared length) per edge
 # (only for polygons without a frame). Every float here is the one rect(), frame(),
@@ -160,12 +160,24 @@ def rect_footprint(x: float, y: float, yaw: float, ex: float, ey: float) -> list
 
 
 def fp_detail(f: list) -> list:
+    """Fill the footprint's box (for fp_box_gap)."""
     if f[3] is None:
         poly = f[0]
         if len(poly) == 4:
-            f[3], f[4] = _box4(poly), _axes4(poly)
+            f[3] = _box4(poly)
         else:
             xs, ys = [p[0] for p in poly], [p[1] for p in poly]
+            f[3] = (min(xs), max(xs), min(ys), max(ys))
+    return f
+
+
+def fp_axes(f: list) -> list:
+    """The footprint's edge normals with their own projection ranges (filled on first need)."""
+    if f[4] is None:
+        poly = f[0]
+        if len(poly) == 4:
+            f[4] = _axes4(poly)
+        else:
             n, axes = len(poly), []
             for i in range(n):
                 x1, y1 = poly[i]
@@ -173,8 +185,8 @@ def fp_detail(f: list) -> list:
                 nx, ny = y2 - y1, x1 - x2
                 proj = [nx * x + ny * y for x, y in poly]
                 axes.append((nx, ny, min(proj), max(proj)))
-            f[3], f[4] = (min(xs), max(xs), min(ys), max(ys)), axes
-    return f
+            f[4] = axes
+    return f[4]
 
 
 def _box4(poly: Poly) -> tuple:
@@ -206,16 +218,17 @@ def fp_box_gap(a: list, b: list) -> float:
 
 
 def fp_separated(a: list, b: list) -> bool:
-    """_separated() of two footprints; b is a rectangle."""
-    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = b[0]
-    for nx, ny, lo, hi in a[4]:
-        p0, p1, p2, p3 = nx * x0 + ny * y0, nx * x1 + ny * y1, nx * x2 + ny * y2, nx * x3 + ny * y3
-        if hi < min(p0, p1, p2, p3) or max(p0, p1, p2, p3) < lo:
-            return True
+    """_separated() of two footprints; b is a rectangle. Its axes go first: an object's
+    are shared by every query near it, a query's are only computed if still needed."""
     pa = a[0]
-    for nx, ny, lo, hi in b[4]:
+    for nx, ny, lo, hi in fp_axes(b):
         proj = [nx * x + ny * y for x, y in pa]
         if max(proj) < lo or hi < min(proj):
+            return True
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = b[0]
+    for nx, ny, lo, hi in fp_axes(a):
+        p0, p1, p2, p3 = nx * x0 + ny * y0, nx * x1 + ny * y1, nx * x2 + ny * y2, nx * x3 + ny * y3
+        if hi < min(p0, p1, p2, p3) or max(p0, p1, p2, p3) < lo:
             return True
     return False
 
