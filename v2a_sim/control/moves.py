@@ -402,10 +402,7 @@ def path_hits(rig, poses, allowed, fingers: float | None = None):
         for t in np.arange(1, n + 1) / n:
             d.qpos[ph.arm_qadr] = q + (r.q - q) * t
             mujoco.mj_fwdPosition(ph.model, d)
-            for g1, g2 in d.contact.geom[:d.ncon]:
-                k = int(ph.arm_pair[g1, g2])
-                if k >= 0 and k not in ok:
-                    hits.add(k)
+            hits.update(k for k in ph.arm_touches(d) if k not in ok)
         q = np.asarray(r.q, float)
     return hits
 
