@@ -92,10 +92,26 @@ def test_pushing_a_tall_glass_slides_it_upright():
     assert r["physical"]["success"], r["physical"]
 
 
-def test_a_rim_held_bowl_is_stacked_centred_on_a_smaller_one():
+MODES = ["procedural"] + (["pack"] if meshes.pack_dir() is not None else [])
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_a_rim_held_bowl_is_stacked_centred_on_a_smaller_one(mode, monkeypatch):
+    monkeypatch.setenv("V2A_MESHES", mode)
     rec = scene(("bowl2", 0.45, 0.15, 0.0, "large"), ("bowl2", 0.45, -0.15, 0.0, "small"))
     r = _run(rec, "stack", [0, 1])
     assert r["physical"]["success"], r["physical"]
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("inst", ["bowl1", "bowl2", "bowl3"])
+def test_every_bowl_is_lifted_by_its_rim_unbroken(inst, mode, monkeypatch):
+    """The rim grip's depth suits both mesh sources: deeper, the inner pad rode a procedural
+    bowl's curving inner wall and crushed it; shallower, the pack bowl1 slipped out."""
+    monkeypatch.setenv("V2A_MESHES", mode)
+    for x, y in ((0.45, 0.15), (0.4, 0.0)):
+        r = _run(scene((inst, x, y, 0.0, "large"), ("mug2", 0.45, -0.25, 0.0)), "pick_up", [0])
+        assert r["physical"]["success"], (x, y, r["physical"])
 
 
 def test_a_mug_is_set_down_on_a_board_not_dropped():

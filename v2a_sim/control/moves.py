@@ -25,6 +25,7 @@ WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
 HOVER = 0.015  # fingertips above an object's top when not straddling it
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
 HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
+RIM_DEPTH = 0.010  # m: tcp below a rim-gripped container's top (1.2 cm: the inner pad rode the procedural bowls' curving inner wall and crushed them; 0.8 cm: pack bowl1 slipped)
 TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch the hand (see _push_pose)
 TIP_RATIO = 1.5  # ... when they are also this many times taller than wide (a toaster is not)
 
@@ -167,7 +168,7 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
     p = ph.tcp_pos()
     rig.go([tcp[0], tcp[1], p[2]], allowed=rig.allowed())
     rig.line([tcp[0], tcp[1], top + 0.04], speed=0.8, allowed=rig.allowed(), step=0.1)
-    rig.line([tcp[0], tcp[1], top - 0.012], allowed=rig.allowed(j), step=0.03)
+    rig.line([tcp[0], tcp[1], top - RIM_DEPTH], allowed=rig.allowed(j), step=0.03)
     rig.rim = True
     return {"yaw": round(rig.yaw, 3), "rim": True}
 
