@@ -134,11 +134,18 @@ def test_tilted_push_is_deterministic():
     rec = scene(("glass2", 0.42, 0.1, 0.0), ("soda_can", 0.6, 0.2, 0.0))
     plan = _plan(rec, "push_dir", [0], {"direction": "front"})
     finals = []
-    for _ in range(2):
-        ph = new(rec)
-        physical(ph, plan, "push_dir", [0], {"direction": "front"})
+    for warm in (False, False, True):
+        if warm:  # a twin that ran another rollout first: the caches kept across rollouts change nothing
+            ph = new(rec)
+            physical(ph, _plan(rec, "pick_up", [1]), "pick_up", [1], {})
+            ph.reset()
+        else:
+            ph = new(rec)
+        v, _, _ = physical(ph, plan, "push_dir", [0], {"direction": "front"})
+        assert v.success, v
         finals.append(ph.data.qpos.copy())
     assert np.max(np.abs(finals[0] - finals[1])) < 1e-9
+    assert np.max(np.abs(finals[0] - finals[2])) < 1e-9
 
 
 def test_suction_bookkeeping_restarts_when_the_clock_goes_back():

@@ -19,13 +19,14 @@ from . import ik as ik_mod
 from .moves import controller, check_held
 from .physics import FINGER_CLOSE, G
 from .rig import PhysFail
+from ..sim.suction import SUCTION_N
 
 SOFT_N, HARD_N = 18.0, 70.0
 CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
 FLIP_TRIES = 6  # reachable flip poses tried for one whose path is clear of the other objects
-HOLD_N, HOLD_X, HOLD_RAMP = 36.0, 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's 36 N, over 10 ticks
+HOLD_X, HOLD_RAMP = 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's SUCTION_N, over 10 ticks
 
 
 def _lowered_empty(rig) -> int:
@@ -83,7 +84,7 @@ def grasp(rig, grip: str) -> dict:
         # vacuum regulated to 8x the object's catalogue weight (a full 36 N pull flings light parts)
         weight = G * ph.scene.objects[i].aff.mass_g / 1000.0
         weak = max(4.0, 8.0 * weight)
-        hold = min(HOLD_N, max(weak, HOLD_X * weight))
+        hold = min(SUCTION_N, max(weak, HOLD_X * weight))
         ph.set_suction(0.06, on=True, force=weak)
         rig.tick(15, rig.allowed(i))
         for k in range(1, HOLD_RAMP + 1):  # sealed and settled: the pump runs up to its full hold
@@ -238,8 +239,10 @@ def _flip_plan(rig, tilts, over: int) -> tuple:
                     p, yaw = p1 + [0, 0, dz], rig.yaw + dyaw
                     if _reachable(rig, p, tilts, sign, yaw):
                         found.append((p, sign, yaw))
-                        if _flip_clear(rig, p0, p, tilts, sign, yaw) or len(found) >= FLIP_TRIES:
-                            return found[0] if len(found) >= FLIP_TRIES else found[-1]
+                        if _flip_clear(rig, p0, p, tilts, sign, yaw):
+                            return found[-1]
+                        if len(found) >= FLIP_TRIES:
+                            return found[0]
     if found:
         return found[0]
     raise PhysFail("unreachable", f"no pose near {np.round(p0, 2).tolist()} allows a wrist half turn")

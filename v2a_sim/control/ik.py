@@ -146,7 +146,10 @@ try:  # np.linalg.inv's own kernel without its wrapper (a quarter of a solve's t
 
     def _inv(a):
         return _umath_linalg.inv(a, signature="d->d")
-except ImportError:  # pragma: no cover
+
+    if not np.allclose(_inv(np.eye(3) * 2.0), np.eye(3) * 0.5):
+        raise ImportError("numpy's private inverse kernel answers differently")
+except Exception:  # pragma: no cover - a numpy without (or with another) private kernel
     _inv = np.linalg.inv
 
 

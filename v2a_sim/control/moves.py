@@ -367,15 +367,6 @@ def _push_tilt(yaw: float, u) -> float:
 _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
 
 
-def arm_hits(rig, points, yaw: float, allowed, fingers: float | None = None, tilt: float = 0.0):
-    """Objects outside ``allowed`` the arm would touch moving through the IK poses for ``points``
-    at ``yaw`` (hand pitched by ``tilt`` about the finger axis), or None when a pose is out of
-    reach; see :func:`path_hits`."""
-    from . import ik as ik_mod
-    mat = ik_mod.down_mat(yaw, tilt, "y") if tilt else ik_mod.down_mat(yaw)
-    return path_hits(rig, [(p, mat) for p in points], allowed, fingers)
-
-
 def path_hits(rig, poses, allowed, fingers: float | None = None):
     """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
     orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the

@@ -34,7 +34,8 @@ class PhysFail(Exception):
         self.code, self.message = code, message
 
 
-def smooth(s: float) -> float:
+def smooth(s):
+    """The smoothstep 3s^2 - 2s^3 (a float or an array of them)."""
     return s * s * (3.0 - 2.0 * s)
 
 
@@ -151,7 +152,7 @@ class Rig:
         n = max(1, int(round(duration / ph.dt_tick)))
         lead = np.minimum(self._lead / (n * ph.dt_tick), LEAD_CAP)  # short moves: partial lead, no overshoot
         s = (np.arange(1, n + 1) / n)[:, None]  # every tick's target at once (the same arithmetic per element)
-        path = q0 + (q_goal - q0) * (s * s * (3.0 - 2.0 * s) + lead * 6.0 * s * (1.0 - s))
+        path = q0 + (q_goal - q0) * (smooth(s) + lead * 6.0 * s * (1.0 - s))
         for row in path:
             ph.set_arm_ctrl(row)
             self.tick(1, allowed, watch)
