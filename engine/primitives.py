@@ -11,6 +11,9 @@ from .world import HOME, NONE, POINT, State, World, descendants, enclosing_close
 PRIMITIVES: dict = {}
 _NO = frozenset()
 _new = tuple.__new__  # _new(State, fields) is State(*fields) without its Python-level __new__
+# the handlers build states from positional slices (s[:6] pos, s[:7] yaw, s[:9] facts): hold the layout
+if State._fields[6:] != ("pos", "yaw", "support", "facts"):  # pragma: no cover
+    raise ImportError(f"engine.primitives builds states by position; State fields are {State._fields}")
 
 
 class Fail(Exception):
