@@ -62,9 +62,10 @@ def test_fast_path_equals_plain_path(c):
     v = checker.check(SHARED[k], plan, task, tg, p)
     assert _fast(v) == _plain(k, plan, task, tg, p)
     if v.state is not None:
-        s = v.state
-        assert type(s) is State and s == State(*s) and s._replace(arm=s.arm) == s
-        assert hash(s) == hash(State(*s)) and s._fields == State._fields
+        s = v.state  # built by tuple.__new__: still a State with every field of its type
+        assert type(s) is State and len(s) == len(State._fields)
+        assert isinstance(s.avoid, frozenset) and isinstance(s.facts, frozenset)
+        assert len(s.pos) == len(s.yaw) == len(s.support) == SHARED[k].n
     if isinstance(v.detail, Fail):
         assert v.detail.__traceback__ is None and str(v.detail) == v.detail.message
 
