@@ -96,8 +96,14 @@ def load(path: str | None = None) -> Catalogue:
 
 def derive(cat: Catalogue, *, category: str, shape: str, material: str, colour: str, extents,
            movability: str, stackable: bool, stack_base: bool, weight_g: float,
-           scale: float) -> Affordances:
-    """Affordances of one object from its attributes and scaled extents (metres)."""
+           scale: float, opening_fraction: float | None = None) -> Affordances:
+    """Affordances of one object from its attributes and scaled extents (metres).
+
+    Lifting needs a portable object the hand can hold: suction (``attach``), or fingers that
+    close across it (its narrow side at most ``gripper_grasp_width_m``), or an open rim the
+    fingers straddle (a lidless container). ``opening_fraction`` is an instance's own opening
+    (a stand mixer whose head covers its bowl from above has 0), else the category's.
+    """
     if category not in cat.categories:
         raise CatalogueError(f"unknown category {category!r}; valid: {choices(sorted(cat.categories))}")
     if material not in cat.materials:
@@ -115,12 +121,14 @@ def derive(cat: Catalogue, *, category: str, shape: str, material: str, colour: 
     fragile = bool(m["fragile"])
     grip = "attach" if (thin or shape in FLAT_SHAPES) else ("soft" if fragile else "hard")
     mass = weight_g * (scale / k["scale_large"]) ** k["mass_scaling_exponent"]
+    holdable = grip == "attach" or min(ex, ey) <= k["gripper_grasp_width_m"] or (c["container"] and not c["lid"])
+    frac = c["opening"] if opening_fraction is None else float(opening_fraction)
     return Affordances(
-        liftable=movability == "portable", grip=grip, fragile=fragile,
+        liftable=movability == "portable" and holdable, grip=grip, fragile=fragile,
         container=c["container"], lid=c["lid"], fillable=c["fillable"], powered=c["powered"],
         heater=c["heater"], stackable=bool(stackable), stack_base=bool(stack_base),
         squeezable=(min(ex, ey) <= k["gripper_max_opening_m"] and not thin),
-        moving_parts=c["moving_parts"], opening=c["opening"] * min(ex, ey),
+        moving_parts=c["moving_parts"], opening=frac * min(ex, ey),
         depth=c["depth"] * ez, mass_g=round(mass, 3), stiffness=m["stiffness"],
         roughness=m["roughness"], elasticity=m["elasticity"])
 

@@ -271,7 +271,8 @@ def grasp(w: World, s: State, grip: str) -> State:
     i = _touching(w, s)
     a = w.aff[i]
     if not a.liftable:
-        raise Fail("not_liftable", f"object {i} is not portable and cannot be grasped to lift")
+        raise Fail("not_liftable", f"object {i} cannot be lifted: not portable, or wider than the fingers close "
+                   f"({w.grasp_width * 100:.1f} cm) with no open rim")
     if grip != a.grip:
         raise Fail("wrong_grip", f"object {i} needs grasp::{a.grip}, not grasp::{grip}")
     if i in s.support:

@@ -114,7 +114,7 @@ def _object(catalogue, i: int, d: dict) -> SceneObject:
     try:
         box = tuple(float(v) for v in bbox)
         aff = _derive(catalogue, category, shape, material, colour, box,
-                      movability, stackable, stack_base, weight_gt, scale)
+                      movability, stackable, stack_base, weight_gt, scale, inst.get("opening_fraction"))
     except CatalogueError as exc:
         raise SceneError(f"object {i} ({file}): {exc}") from None
     return _scene_object(i, file, category, name, shape, size, colour, material, movability,
@@ -136,11 +136,12 @@ def _scene_object(*values) -> SceneObject:
 
 @lru_cache(maxsize=8192)
 def _derive(catalogue, category, shape, material, colour, bbox, movability, stackable, stack_base,
-            weight_gt, scale) -> Affordances:
+            weight_gt, scale, opening_fraction=None) -> Affordances:
     """catalogue.derive, memoised: a dataset repeats the same object variants many times."""
     return cat_mod.derive(catalogue, category=category, shape=shape, material=material,
                           colour=colour, extents=bbox, movability=movability, stackable=stackable,
-                          stack_base=stack_base, weight_g=weight_gt, scale=scale)
+                          stack_base=stack_base, weight_g=weight_gt, scale=scale,
+                          opening_fraction=opening_fraction)
 
 
 def from_record(record, catalogue=None) -> Scene:

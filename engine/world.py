@@ -43,6 +43,7 @@ class World:
         self.clearance = k["gripper_clearance_m"]
         self.step = k["push_step_m"]
         self.opening = k["gripper_max_opening_m"]
+        self.grasp_width = k["gripper_grasp_width_m"]
         self.fit_margin = k["fit_margin"]
         self.x_range = tuple(k["workspace_x_m"])
         self.y_range = tuple(k["workspace_y_m"])

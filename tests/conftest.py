@@ -38,6 +38,14 @@ def kitchen() -> World:
 
 
 @pytest.fixture
+def kitchen_tall() -> World:
+    """The kitchen with a thermos (hard grip, liftable) where the pot stands: the pot is wider
+    than the fingers close and has a lid over its rim, so it cannot be lifted."""
+    return make_world(obj("mug1", 0.30, -0.25), obj("thermos1", 0.55, -0.20), obj("kettle2", 0.35, 0.20),
+                      obj("spoon1", 0.66, 0.20), obj("plate1", 0.52, 0.00))
+
+
+@pytest.fixture
 def random_worlds():
     rng = random.Random(1234)
     return [World(scene_mod.from_record(random_scene(rng, tight=k % 2 == 0))) for k in range(40)]

@@ -29,12 +29,17 @@ def _all_affordances():
                 CAT, category=inst["category"], shape=inst["shape"], material=v["material"],
                 colour=colour, extents=[e * scale for e in inst["extents"]],
                 movability=inst["movability"], stackable=inst["stackable"],
-                stack_base=inst["stack_base"], weight_g=inst["weight_g"], scale=scale)
+                stack_base=inst["stack_base"], weight_g=inst["weight_g"], scale=scale,
+                opening_fraction=inst.get("opening_fraction"))
 
 
 @pytest.mark.parametrize("key,inst,variant,aff", list(_all_affordances()))
 def test_affordance_rules(key, inst, variant, aff):
-    assert aff.liftable == (inst["movability"] == "portable")
+    scale = CAT.scale(variant["scale"])
+    narrow = min(inst["extents"][:2]) * scale
+    holdable = aff.grip == "attach" or narrow <= CAT.constants["gripper_grasp_width_m"] \
+        or (aff.container and not aff.lid)
+    assert aff.liftable == (inst["movability"] == "portable" and holdable)
     if inst["shape"] in FLAT_SHAPES:
         assert aff.grip == "attach"
     elif aff.fragile:
@@ -43,9 +48,24 @@ def test_affordance_rules(key, inst, variant, aff):
         assert aff.grip in ("hard", "attach")
     assert aff.fragile == (variant["material"] in ("glass", "ceramic"))
     assert aff.heater <= aff.powered or inst["category"] == "kettle"
-    assert (aff.opening > 0) == aff.container
+    assert (aff.opening > 0) == (aff.container and inst.get("opening_fraction", 1.0) > 0)
     assert aff.lid <= aff.container
     assert aff.mass_g > 0 and aff.stiffness > 0 and 0 < aff.elasticity < 1
+
+
+def test_fingers_lift_only_what_they_close_across_or_a_rim():
+    """The size rule: a portable object wider than the fingers close, with no open rim and no
+    suction face (pot1, food_box1, pan1), cannot be lifted; one that fits can."""
+    affs = {(k, v["scale"]): a for k, i, v, a in _all_affordances()}
+    assert not affs[("pot1", "large")].liftable and not affs[("food_box1", "large")].liftable
+    assert affs[("bowl2", "large")].liftable  # lidless: the fingers take its rim
+    assert affs[("glass3", "large")].liftable and affs[("plate1", "large")].grip == "attach"
+
+
+def test_the_stand_mixer_takes_nothing_from_above():
+    affs = {k: a for k, i, v, a in _all_affordances()}
+    assert affs["blender1"].container and affs["blender1"].opening == 0.0
+    assert affs["blender2"].opening > 0.05
 
 
 def test_rubber_variant_is_not_fragile():

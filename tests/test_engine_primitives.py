@@ -60,12 +60,17 @@ def test_grasp_needs_the_right_grip(kitchen):
     fails(kitchen, "move::0 move::down grasp::soft grasp::soft", "gripper_full", 3)
 
 
-def test_lift_carry_and_place_back(kitchen):
-    s = final(kitchen, "move::1 move::down grasp::hard move::up move::left move::down release")
-    x, y = kitchen.initial.pos[1]
-    assert s.pos[1] == pytest.approx((x, y - kitchen.step)) and s.held == NONE
-    fails(kitchen, "move::1 move::down grasp::hard move::up move::right move::down", "blocked", 5)
-    assert ("lifted", 1) in s.facts
+def test_lift_carry_and_place_back(kitchen_tall):
+    k = kitchen_tall
+    s = final(k, "move::1 move::down grasp::hard move::up move::left move::down release")
+    x, y = k.initial.pos[1]
+    assert s.pos[1] == pytest.approx((x, y - k.step)) and s.held == NONE
+    fails(k, "move::1 move::down grasp::hard move::up move::right move::right move::down", "blocked", 6)
+    assert ("lifted", 1) in final(k, "move::1 move::down grasp::hard move::up").facts
+
+
+def test_a_lidded_pot_is_too_wide_to_lift(kitchen):
+    fails(kitchen, "move::1 move::down grasp::hard", "not_liftable", 2)
 
 
 def test_release_raised_fragile_shatters(kitchen):
@@ -85,7 +90,7 @@ def test_lid_open_close_and_fit(kitchen):
     assert ("open", 1) in s.facts
     fails(kitchen, "move::1 move::down open open", "already_open", 3)
     fails(kitchen, "move::1 move::down close", "already_closed", 2)
-    fails(kitchen, "move::1 move::down grasp::hard move::up move::1", "is_held", 4)
+    fails(kitchen, "move::0 move::down grasp::soft move::up move::0", "is_held", 4)
 
 
 def test_put_in_needs_open_lid(kitchen):
@@ -106,11 +111,13 @@ def test_stack_on_base(kitchen):
     assert ("on_top", 0, 4) in s.facts and s.support[0] == 4
     fails(kitchen, "move::0 move::down grasp::soft move::up move::4 move::down release "
                    "move::up move::4 move::down grasp::attach", "blocked", 10)
-    fails(kitchen, "move::1 move::down grasp::hard move::up move::4 move::down release", "cannot_place", 6)
+
+def test_only_stackable_objects_stack(kitchen_tall):
+    fails(kitchen_tall, "move::1 move::down grasp::hard move::up move::4 move::down release", "cannot_place", 6)
 
 
-def test_drop_onto_object_topples(kitchen):
-    fails(kitchen, "move::1 move::down grasp::hard move::up move::4 release", "unstable_drop", 5)
+def test_drop_onto_object_topples(kitchen_tall):
+    fails(kitchen_tall, "move::1 move::down grasp::hard move::up move::4 release", "unstable_drop", 5)
 
 
 def test_measurements(kitchen):
@@ -120,9 +127,9 @@ def test_measurements(kitchen):
     fails(kitchen, "move::4 move::down measure::stiffness", "not_squeezable", 2)
     fails(kitchen, "move::0 move::down measure::weight", "gripper_empty", 2)
     fails(kitchen, "move::0 move::down grasp::soft measure::weight", "arm_down", 3)
-    s = final(kitchen, "move::1 move::down grasp::hard move::up measure::weight")
-    assert ("measured", "weight", 1) in s.facts
-    fails(kitchen, "move::1 move::down grasp::hard measure::roughness", "gripper_full", 3)
+    s = final(kitchen, "move::0 move::down grasp::soft move::up measure::weight")
+    assert ("measured", "weight", 0) in s.facts
+    fails(kitchen, "move::0 move::down grasp::soft measure::roughness", "gripper_full", 3)
 
 
 def test_held_actions_record_where_they_happen(kitchen):

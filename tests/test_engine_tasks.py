@@ -9,12 +9,12 @@ from scenes import random_scene, variant_object
 from engine import checker, planner, scene, tasks
 from engine.world import World
 
-PORTABLE = ["mug1", "bowl2", "fork1", "glass1", "soda_can", "plate1", "pot1", "thermos1"]
+PORTABLE = ["mug1", "bowl2", "fork1", "glass1", "soda_can", "plate1", "bowl1", "thermos1"]
 TARGETS = {  # instance keys for which the task is usually possible
     "pick_up": [PORTABLE], "open": [["pot1", "food_box1", "kettle1", "thermos1"]],
     "measure_weight": [PORTABLE], "measure_stiffness": [["mug1", "glass1", "soda_can", "thermos1"]],
     "measure_roughness": [PORTABLE + ["toaster1"]], "measure_elasticity": [["pot1", "soda_can", "fork1"]],
-    "empty": [["bowl2", "mug1", "glass1", "pot1"]], "fill": [["bowl2", "mug2", "pot1", "kettle1"]],
+    "empty": [["bowl2", "mug1", "glass1", "bowl1"]], "fill": [["bowl2", "mug2", "pot1", "kettle1"]],
     "turn_on": [["blender1", "toaster1", "coffee_maker1", "kettle2"]],
     "boil": [["kettle2", "coffee_maker1"]], "shatter": [["glass1", "mug1", "bowl1", "wine_glass1"]],
     "check_moving_parts": [PORTABLE], "check_other_side": [PORTABLE], "pick_up_move_dir": [PORTABLE],

@@ -62,6 +62,10 @@ RULES = [
     {"when": {"category": "kettle", "colour": "metallic"}, "set": {"powered": True, "heater": True}},
 ]
 
+# Instance facts the category does not carry: the opening a held object passes, as a fraction
+# of the narrow side (pack blender1 is a stand mixer: its head covers the bowl from above).
+OPENING_FRACTION = {"blender1": 0.0}
+
 # The benchmark split uses instances never seen elsewhere: the last pack
 # instance of each category with two or more, plus procedural instances.
 BENCHMARK = {"baking_tray2", "blender2", "bowl3", "chopping_board3", "coffee_maker2", "food_box2",
@@ -79,6 +83,7 @@ CONSTANTS = {
     "scale_small": 0.45,
     "gripper_clearance_m": 0.04,
     "gripper_max_opening_m": 0.08,
+    "gripper_grasp_width_m": 0.075,
     "squeeze_min_height_m": 0.015,
     "push_step_m": 0.10,
     "fit_margin": 1.0,
@@ -133,13 +138,15 @@ def main(pack: Path) -> None:
     for key in sorted(props):
         mesh = trimesh.load(pack / "meshes" / key / "simple_mesh.stl")
         instances[key] = _instance(key, props[key], weights, list(mesh.extents))
+        if key in OPENING_FRACTION:
+            instances[key]["opening_fraction"] = OPENING_FRACTION[key]
     for key, spec in PROCEDURAL_ONLY.items():
         base = dict(instances[spec["base"]])
         base.update(extents=spec["extents"], weight_g=spec["weight_g"], split="benchmark",
                     mesh="procedural")
         instances[key] = base
     doc = {
-        "version": 1,
+        "version": 2,
         "about": "V2A-Sim object catalogue: the one source of every affordance. "
                  "Regenerate with tools/make_catalogue.py; rules explained in docs/engine.md.",
         "constants": CONSTANTS,

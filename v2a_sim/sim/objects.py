@@ -21,6 +21,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from engine import catalogue
+
 from . import materials, procedural
 
 LID_FRACTION, RATTLE_FRACTION, BUTTON_KG = 0.10, 0.05, 0.005
@@ -225,7 +227,9 @@ def liquid_geometry(obj):
     a = obj.aff
     if obj.category == "coffee_maker":
         return 0.2 * ex, 0.25 * min(ex, ey), 0.1 * ez, 0.5 * ez
-    r = 0.45 * a.opening if a.opening > 0 else 0.3 * min(ex, ey)
+    frac = catalogue.load().categories[obj.category]["opening"]  # the bowl's own opening (an instance's
+    # opening from above may be 0: a stand mixer's head covers its bowl, yet the bowl holds liquid)
+    r = 0.45 * frac * min(ex, ey) if frac > 0 else 0.3 * min(ex, ey)
     floor = 0.32 * ez if obj.category == "blender" else max(ez - a.depth, 0.06 * ez) + 0.001
     return _cavity_x(obj), r, floor, max(0.8 * (ez - floor), 0.002)
 
