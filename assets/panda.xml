@@ -118,7 +118,7 @@
                         <joint name="suction_slide" type="slide" axis="0 0 1" range="0 0.06" damping="2" armature="0.01"/>
                         <geom name="suction_rod_visual" class="visual" type="cylinder" size="0.004 0.02" pos="0 0 -0.01" material="panda_dark"/>
                         <geom name="suction_cup_visual" class="visual" type="cylinder" size="0.012 0.003" pos="0 0 0.009" material="suction_blue"/>
-                        <geom name="suction_cup_collision" class="arm_collision" type="cylinder" size="0.012 0.003" pos="0 0 0.009" margin="0.004" gap="0.004" friction="1.0 0.02 0.0001"/>
+                        <geom name="suction_cup_collision" class="arm_collision" type="cylinder" size="0.012 0.003" pos="0 0 0.009" margin="0.004" gap="0.004" priority="2" condim="6" friction="1.0 0.02 0.006" solref="0.004 1" solimp="0.95 0.99 0.001"/>
                         <site name="suction_site" pos="0 0 0.012" size="0.005" rgba="0 0 1 0.5" group="4"/>
                       </body>
                     </body>

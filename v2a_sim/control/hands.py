@@ -18,13 +18,15 @@ from . import geometry as geo
 from . import ik as ik_mod
 from .moves import controller, check_held
 from .physics import FINGER_CLOSE, G
-from .rig import PhysFail
+from .rig import PhysFail, smooth
 from ..sim.suction import SUCTION_N
 
 SOFT_N, HARD_N = 18.0, 70.0
 CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
+FLIP_HALF_S = 0.8  # s per half turn (over and back)
+FLIP_SAG = 0.01  # m: the half turn's kinematic check also 1 cm lower
 FLIP_TRIES = 6  # reachable flip poses tried for one whose path is clear of the other objects
 HOLD_X, HOLD_RAMP = 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's SUCTION_N, over 10 ticks
 
@@ -196,19 +198,41 @@ def flip(rig, _=None) -> dict:
         rig.yaw = yaw
         rig.go(p, ik_mod.down_mat(yaw), allowed=rig.allowed())
     least = 1.0
-    for tilt in tilts:
-        # about the hand's x axis: the pads' friction carries the turn (not their torsion)
-        rig.go(p, ik_mod.down_mat(rig.yaw, sign * tilt, "x"), speed=1.0, allowed=rig.allowed(), settle=1,
-               tol=None if tilt else 0.005)
-        least = min(least, ph.obj_up(i))
-        if ph.obj_up(i) < 0.0:
-            spill(rig, i)
+    # about the hand's x axis (the pads' friction carries the turn, not their torsion), over and
+    # back as two smooth sweeps: 12 stop-and-go steps of 30 deg (~9 rad/s peaks) flung glasses out
+    for half in (tilts[:len(tilts) // 2], tilts[len(tilts) // 2:]):
+        qs = [rig.q.copy()]
+        for tilt in half:  # the IK chain _reachable checked, each pose seeded by the last
+            qs.append(rig.ik.solve(p, ik_mod.down_mat(rig.yaw, sign * tilt, "x"), qs[-1]).q)
+        for _ in _sweep(rig, qs, FLIP_HALF_S, rig.allowed()):
+            least = min(least, ph.obj_up(i))
+            if ph.obj_up(i) < 0.0:
+                spill(rig, i)
     rig.tick(10, rig.allowed())
     check_held(rig, "flipping")
     if least > -0.5:
         raise PhysFail("slip", f"object {i} turned only to up-axis {least:.2f}")
     rig.events.append(("flipped", i, over))
     return {"over": over, "least_up": round(least, 3)}
+
+
+def _sweep(rig, qs, duration: float, allowed):
+    """One smooth joint motion through the waypoints ``qs`` (qs[0] the current target): a
+    smoothstep over the whole path, piecewise linear between waypoints, led by the servos' lag;
+    yields after every tick.  A chain of separate stop-and-go moves jerked held objects loose."""
+    ph = rig.ph
+    qs = np.asarray(qs, float)
+    n = max(1, int(round(duration / ph.dt_tick)))
+    u = (len(qs) - 1) * smooth(np.arange(0, n + 2) / n).clip(0, 1)
+    k = np.minimum(u.astype(int), len(qs) - 2)
+    path = qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]
+    vel = np.gradient(path, ph.dt_tick, axis=0)
+    for row, v in zip(path[1:n + 1], vel[1:n + 1]):
+        ph.set_arm_ctrl(row + rig._lead * v)
+        rig.tick(1, allowed)
+        yield
+    ph.set_arm_ctrl(qs[-1])
+    rig.q = qs[-1].copy()
 
 
 def _flip_plan(rig, tilts, over: int) -> tuple:
@@ -255,6 +279,9 @@ def _flip_clear(rig, p0, p, tilts, sign, yaw) -> bool:
     down = ik_mod.down_mat(rig.yaw)
     poses = [(p0 + (p - p0) * t, down) for t in (0.5, 1.0)] + [(p, ik_mod.down_mat(yaw))]
     poses += [(p, ik_mod.down_mat(yaw, sign * t, "x")) for t in tilts]
+    # and FLIP_SAG lower: the inverted arm reaches its pose (it sags and swings a little) where
+    # the stop-and-go turn never did, so a path clear by a hair touched a kettle's lid knob
+    poses += [(p - [0, 0, FLIP_SAG], ik_mod.down_mat(yaw, sign * t, "x")) for t in tilts if t > math.pi / 2]
     return path_hits(rig, poses, rig.allowed()) == set()
 
 
