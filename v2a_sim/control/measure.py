@@ -74,15 +74,19 @@ def _touch_top(rig, i: int, depth: float) -> list:
     c = ph.obj_pos(i)
     top = c[2] + ph.height[i]
     spot = geo.flat_spot(ph, i, patch=0.012)  # a flat patch of the top (ray cast), not a slot or a rim
+    lo = max(c[2] + 0.004, top - 0.04)  # at most 4 cm below the expected top
     if spot is not None and spot[1] > top - 0.02:  # on the top, not a ledge low down
         c = np.array([spot[0][0], spot[0][1], c[2]])
         top = max(spot[1], c[2] + 0.002)
+        lo = max(c[2] + 0.004, top - 0.04)
+    elif ph.scene.objects[i].aff.container and not ph.scene.objects[i].aff.lid:
+        lo = min(lo, max(geo.cavity(ph, i)[2] - 0.008, c[2]))  # open: down to its floor (a thin-bottomed bowl)
     rig.line([*ph.tcp_pos()[:2], top + 0.03], allowed=rig.allowed(i), step=0.06)
     rig.go([c[0], c[1], top + 0.03], allowed=rig.allowed(i))
     samples, z = [], top + 0.03
     touched = None
-    for _ in range(35):  # 2 mm steps, at most 4 cm below the expected top
-        if z <= max(c[2] + 0.004, top - 0.04):
+    for _ in range(60):  # 2 mm steps
+        if z <= lo:
             break
         z -= 0.002
         rig.go([c[0], c[1], z], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
