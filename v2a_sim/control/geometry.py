@@ -153,3 +153,41 @@ def flat_spot(ph, i: int, patch: float = 0.01) -> tuple:
     if best is None:
         return None
     return best[1], best[2]
+
+
+def body_points(ph, i: int, z_min: float = -1.0) -> np.ndarray:
+    """World points of object i's own collision geoms (mesh vertices; box and cylinder corners)
+    at or above height ``z_min``, from the simulated pose (its lid and levers excluded)."""
+    m, d = ph.model, ph.data
+    root = ph.body_of[i]
+    out = []
+    for g in np.nonzero((ph.owner == i) & (m.geom_bodyid == root) & (m.geom_contype != 0))[0]:
+        if m.geom_type[g] == 7:  # mesh
+            a, n = m.mesh_vertadr[m.geom_dataid[g]], m.mesh_vertnum[m.geom_dataid[g]]
+            v = m.mesh_vert[a:a + n]
+        else:  # box / cylinder: the corners of its box
+            s = m.geom_size[g]
+            sz = s if m.geom_type[g] == 6 else np.array([s[0], s[0], s[1]])
+            v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * sz
+        out.append(d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T)
+    if not out:
+        return np.zeros((0, 3))
+    p = np.concatenate(out)
+    return p[p[:, 2] >= z_min]
+
+
+def grip_width(ph, i: int, yaw: float, z_min: float) -> float:
+    """Twice object i's reach from its centre along finger yaw ``yaw``, above ``z_min``: the opening
+    the fingers, centred on it, need to pass its sides."""
+    p = body_points(ph, i, z_min)
+    if len(p) == 0:
+        return straddle_width(ph, i, yaw)
+    w = (p[:, :2] - ph.obj_pos(i)[:2]) @ np.array([math.cos(yaw), math.sin(yaw)])
+    return 2.0 * float(np.abs(w).max())
+
+
+def straddle_width(ph, i: int, yaw: float) -> float:
+    """The bounding box's extent along finger yaw ``yaw``."""
+    ex, ey, _ = ph.scene.objects[i].bbox
+    a = yaw - ph.obj_yaw(i)
+    return abs(ex * math.cos(a)) + abs(ey * math.sin(a))

@@ -177,9 +177,26 @@ def _hover(rig, i: int, allowed, high: float, yaw: float) -> None:
     if p[2] < high:
         rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
-    turn_to(rig, yaw, allowed, exact=True)
+    turn_to(rig, _hover_yaw(rig, i, allowed, [[c[0], c[1], zz] for zz in np.linspace(high, z, 3)], yaw), allowed,
+            exact=True)
     ph.set_fingers(0.04)
     rig.line([c[0], c[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=ik_mod.down_mat(rig.yaw))
+
+
+def _hover_yaw(rig, i: int, allowed, path, yaw: float) -> float:
+    """``yaw``, or else the finger yaw along the hinge, whichever keeps the open fingers coming down
+    ``path`` off the lid when it stands open (on a thermos the fingers across the hinge came down on
+    its leaning lid and tipped the tall body over); ``yaw`` when neither does."""
+    from .moves import open_lid_geoms, path_hits
+    forbid = open_lid_geoms(rig.ph, i)
+    if not forbid:
+        return yaw
+    for y in (yaw, rig.ph.obj_yaw(i) + math.pi / 2):
+        y = rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi
+        for yy in (y, y + math.pi if y < rig.yaw else y - math.pi):
+            if path_hits(rig, [(p, ik_mod.down_mat(yy)) for p in path], allowed, fingers=0.08, forbid=forbid) == set():
+                return yy
+    return yaw
 
 
 def lever_tip(lid: Lid, theta: float, side: float) -> np.ndarray:
@@ -197,14 +214,31 @@ def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:
     """(lever end, finger yaw): the end with the most room whose path IK reaches at a yaw of the
     two along the lid, else the other end, else the roomier one as it is."""
     first = _lever_side(rig, i, lid)
+    paths = {}
     for side in (first, -first):
         over = rod_on_lever(lid, rig.ph.lid_angle(i), side)
-        path = [over + [0.0, 0.0, 0.01], rod_on_lever(lid, 0.9, side), rod_on_lever(lid, OPEN_GOAL, side),
-                [over[0], over[1], high]]
-        yaw = reachable_yaw(rig, rig.ph.obj_yaw(i), path, strict=True)
+        paths[side] = [[over[0], over[1], high], over + [0.0, 0.0, 0.01], rod_on_lever(lid, 0.9, side),
+                       rod_on_lever(lid, OPEN_GOAL, side)]
+    for side in (first, -first):  # kinematically clear of the other objects first (the lid's own motion aside)
+        arc = [rod_on_lever(lid, a, side) for a in np.arange(0.0, OPEN_GOAL, 0.15)[1:]] + paths[side][-1:]
+        for yaw in (rig.ph.obj_yaw(i), rig.ph.obj_yaw(i) + math.pi):
+            if _press_clear(rig, i, paths[side][:2] + arc, yaw):
+                return side, yaw
+    for side in (first, -first):
+        yaw = reachable_yaw(rig, rig.ph.obj_yaw(i), paths[side], strict=True)
         if yaw is not None:
             return side, yaw
     return first, rig.ph.obj_yaw(i)
+
+
+def _press_clear(rig, i: int, path, yaw: float) -> bool:
+    """The closed hand at finger yaw ``yaw`` reaches every point of ``path`` (from the current or
+    the rest posture) and, through them, touches nothing but object i and what stands in it."""
+    from .moves import path_hits
+    mat = ik_mod.down_mat(yaw)
+    if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in path):
+        return False
+    return path_hits(rig, [(p, mat) for p in path], rig.allowed(i, *inside(rig.ph, i)), fingers=0.0) == set()
 
 
 def _lever_side(rig, i: int, lid: Lid) -> float:
@@ -286,6 +320,35 @@ def push_closed(rig, i: int) -> float:
 
 
 def clear_of_lid(rig, j: int) -> None:
+    """Before lowering a held part over j: keep the hand's yaw when the kinematic check of the
+    descent (every link, the fingers open as for the release) keeps off the objects it minds and
+    off j's lid standing open, else the first clear yaw in 15-degree steps either way up to a
+    quarter turn; when none is, the lid rule of :func:`_lid_rule`."""
+    from . import geometry as geo
+    from .moves import open_lid_geoms, path_hits, placement_bottom
+    ph = rig.ph
+    avoid = rig.descent_avoid
+    inner = set(inside(ph, j)) | {j}
+    dont = frozenset(inner | {k for k in range(ph.n) if k not in inner and k not in avoid
+                              and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
+    p = ph.tcp_pos()
+    goal = placement_bottom(rig, j) + rig.hold_dz
+    path = [[p[0], p[1], z] for z in np.linspace(p[2], goal, 2 + int(max(p[2] - goal, 0.0) / 0.06))[1:]]
+    forbid = open_lid_geoms(ph, j)
+
+    def clear(yaw):
+        return path_hits(rig, [(q, ik_mod.down_mat(yaw)) for q in path], dont, fingers=0.08, forbid=forbid) == set()
+    if clear(rig.yaw):
+        return
+    for k in (1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6):
+        yaw = rig.yaw + k * math.pi / 12
+        if clear(yaw):
+            rig.turn(yaw, allowed=rig.allowed(), exact=True)
+            return
+    _lid_rule(rig, j)
+
+
+def _lid_rule(rig, j: int) -> None:
     """Over container j with its lid open, turn the hand (20 cm along the fingers' closing axis)
     parallel to the hinge when its bar would reach over the hinge line (into the lid standing
     there) and the turned bar keeps 3 cm from the other objects' footprints."""

@@ -23,6 +23,7 @@ _K = catalogue.load().constants
 STEP = _K["push_step_m"]
 WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
 HOVER = 0.015  # fingertips above an object's top when not straddling it
+CUP_DESCENT = 0.012  # m: how far below the hover pose the kinematic check follows the suction cup's descent
 HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
 RIM_DEPTH = 0.010  # m: tcp below a rim-gripped container's top (1.2 cm: the inner pad rode the procedural bowls' curving inner wall and crushed them; 0.8 cm: pack bowl1 slipped)
 
@@ -121,6 +122,7 @@ def move_down(rig, _=None) -> dict:
         raise PhysFail("no_object", "the arm is at home; move over an object first")
     j = rig.where if rig.where >= 0 else -1
     avoid, rig.avoid = rig.avoid, frozenset()
+    rig.descent_avoid = avoid  # what the held part's descent (lids.clear_of_lid) may not touch
     if rig.held >= 0:
         z = lower_held(rig, j)
         return {"bottom_z": round(z, 4)}
@@ -187,8 +189,21 @@ def lower_at(rig, j: int, avoid) -> dict:
             z = spot[1] + HOVER
     above = c[2] + ph.height[j] + 0.04
     free = not straddle or geo.narrow_yaw(ph, j)[1] > 0.8 * max(ph.scene.objects[j].bbox[:2])
-    low = z - (0.03 if ph.scene.objects[j].aff.grip == "attach" and not straddle else 0.0)  # the cup's descent
-    yaw = _clear_yaw(rig, j, avoid, [(c[0], c[1], zz) for zz in np.linspace(above, low, 4)], free)
+    # the cup's guarded descent: the extended cup reaches about 1.1 cm below the tcp, so from HOVER it
+    # seals a few mm lower (3 cm, checked before, put the wrist into tall neighbours the hand never meets)
+    low = z - (CUP_DESCENT if ph.scene.objects[j].aff.grip == "attach" and not straddle else 0.0)
+    top = ph.tcp_pos()[2]
+
+    def descent(xy):  # the whole descent is checked: from the hand's height (travel) down to z
+        hi = list(np.linspace(top, above, 2 + int((top - above) / 0.08))[:-1]) if top > above + 0.02 else []
+        return [(xy[0], xy[1], zz) for zz in [*hi, *np.linspace(above, low, 4)]], len(hi)
+
+    path, n_high = descent(c)
+    yaw = _clear_yaw(rig, j, avoid, path, free, n_high)
+    if yaw is None and straddle:  # no clear yaw across the narrow side: any yaw the fingers pass the body at
+        yaw, c = _wide_straddle(rig, j, avoid, z, descent)
+    if yaw is None:
+        yaw = _reachable_yaw(rig, [path[-1], path[n_high]], geo.approach_yaws(ph, j, avoid)[0], free)
     rig.turn(yaw, allowed=rig.allowed(), exact=True)
     p = ph.tcp_pos()
     rig.go([c[0], c[1], p[2]], allowed=rig.allowed())
@@ -198,30 +213,90 @@ def lower_at(rig, j: int, avoid) -> dict:
     return {"yaw": round(rig.yaw, 3), "straddle": straddle}
 
 
-def _clear_yaw(rig, j: int, avoid, path, free: bool, tries: int = 4) -> float:
-    """Approach yaw for lowering at j along ``path``: the first of the geometric candidates
+def _minded(rig, j: int, avoid) -> tuple:
+    """(objects the lowering at j must not touch at its last pose, and before it: the open fingers
+    also stay off j until then); a close neighbour not in ``avoid`` is not looked for."""
+    ph = rig.ph
+    dont = frozenset({j} | {k for k in range(ph.n) if k != j and k not in avoid
+                            and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
+    return dont, (dont - {j} if j not in rig.allowed() else dont)
+
+
+def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, tries: int = 4):
+    """Approach yaw for lowering at j along ``path`` (its first ``n_high`` points the descent from
+    the hand's height to above the object): the first of the geometric candidates
     (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
     whose IK poses keep every link off the objects the controller minds (avoided ones and those
     beyond the clearance; a close neighbour not in ``avoid`` is not looked for, as the engine
-    has it), and the open fingers off the object itself until the last pose; the old IK-only
-    choice when none is clear."""
-    ph = rig.ph
-    cands = geo.approach_yaws(ph, j, avoid)
-    dont = frozenset({j} | {k for k in range(ph.n) if k != j and k not in avoid
-                            and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
+    has it), and the open fingers off the object itself until the last pose; the first ``tries``
+    candidates, then the others; None when none is clear."""
+    cands = geo.approach_yaws(rig.ph, j, avoid)
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
-    from . import ik as ik_mod
-    above = dont - {j} if j not in rig.allowed() else dont  # the open fingers pass the object's top edge
-    for y in cands[:tries]:
+    for y in cands[:tries] + cands[tries:]:
         turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
         for _, yy in sorted(((q, near(y + t)) for q, t in turns), key=lambda v: (v[0], abs(v[1] - rig.yaw))):
-            mat = ik_mod.down_mat(yy)
-            if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in (path[-1], path[0])):
-                continue  # as the IK-only choice: reached from the current or the rest posture, not only by a chain
-            poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
-            if path_hits(rig, poses, dont, fingers=0.08) == set():
+            if _descent_clear(rig, j, avoid, path, n_high, yy):
                 return yy
-    return _reachable_yaw(rig, [path[-1], path[0]], cands[0], free)
+    return None
+
+
+def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float) -> bool:
+    """The descent along ``path`` at finger yaw ``yaw`` is reachable (its last pose and the one
+    above the object, from the current or the rest posture, as the IK-only choice) and keeps
+    every link off what the lowering minds."""
+    from . import ik as ik_mod
+    mat = ik_mod.down_mat(yaw)
+    if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in (path[-1], path[n_high])):
+        return False
+    dont, above = _minded(rig, j, avoid)
+    poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
+    forbid = open_lid_geoms(rig.ph, j)
+    if path_hits(rig, poses, dont, fingers=0.08, forbid=forbid) != set():
+        return False
+    if not geo.straddles(rig.ph, j):
+        return True
+    # the fingers then close on the sides: what stands between a finger and the body is swept too
+    width = min(geo.grip_width(rig.ph, j, yaw, path[-1][2] - 0.02), 0.08)
+    end = rig.ik.solve(path[-1], mat, rig.q)
+    end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
+    return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q) == set()
+
+
+def open_lid_geoms(ph, j: int) -> frozenset:
+    """The geoms of object j's lid when it stands open: a hand lowered at j must not push it shut."""
+    hinge = ph.twin.objects[j].lid_hinge
+    if not hinge or ph.lid_angle(j) < 1.0:
+        return frozenset()
+    m = ph.model
+    return frozenset(np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(hinge).id])[0].tolist())
+
+
+def _wide_straddle(rig, j: int, avoid, z: float, descent) -> tuple:
+    """(yaw, centre) of a straddle off the narrow axis: finger yaws in 15-degree steps whose closing
+    line meets the body no wider than the fingers' span (a mug's cylinder beside its handle, read
+    from the collision hulls above the pads' lower edge), the tcp centred on the body's extent
+    along it, the first whose descent is clear; (None, the object's centre) when none is."""
+    ph = rig.ph
+    c = ph.obj_pos(j)
+    pts = geo.body_points(ph, j, z - 0.02)
+    if len(pts) == 0:
+        return None, c
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    done = {round(near(y) % math.pi, 3) for y in geo.approach_yaws(ph, j, avoid)}
+    cands = []
+    for k in range(12):
+        y = near(k * math.pi / 12)
+        u = np.array([math.cos(y), math.sin(y)])
+        w = (pts[:, :2] - c[:2]) @ u
+        if round(y % math.pi, 3) in done or w.max() - w.min() > geo.FINGER_SPAN - 0.005:
+            continue
+        cands.append((w.max() - w.min(), y, c[:2] + u * (w.max() + w.min()) / 2))
+    for _, y, xy in sorted(cands, key=lambda v: v[0]):
+        path, n_high = descent(xy)
+        for yy in (y, near(y + math.pi)):
+            if _descent_clear(rig, j, avoid, path, n_high, yy):
+                return yy, np.array([xy[0], xy[1], c[2]])
+    return None, c
 
 
 def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
@@ -292,18 +367,20 @@ def _fz(rig, ticks: int) -> float:
 _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
 
 
-def path_hits(rig, poses, allowed, fingers: float | None = None):
+def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None):
     """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
     orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
     joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
-    it; None when a pose is out of reach."""
+    it; None when a pose is out of reach.  Contacts with the geoms ``forbid`` (an open lid of an
+    allowed object) count wherever they are.  ``q0``: the joints the path starts from (default the
+    current target)."""
     import mujoco
     from . import ik as ik_mod
     ph = rig.ph
     d = _POSE_DATA.get(ph)
     if d is None:
         d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
-    q, hits = np.asarray(rig.q, float), set()
+    q, hits = np.asarray(rig.q if q0 is None else q0, float), set()
     d.qpos[:] = ph.data.qpos
     if fingers is not None:
         d.qpos[ph.finger_qadr] = fingers / 2
@@ -320,5 +397,9 @@ def path_hits(rig, poses, allowed, fingers: float | None = None):
             d.qpos[ph.arm_qadr] = q + (r.q - q) * t
             mujoco.mj_fwdPosition(ph.model, d)
             hits.update(k for k in ph.arm_touches(d) if k not in ok)
+            if forbid and d.ncon:
+                pair = ph._arm_pair_l
+                hits.update(pair[a][b] for a, b in d.contact.geom[:d.ncon].tolist()
+                            if (a in forbid or b in forbid) and pair[a][b] >= 0)
         q = np.asarray(r.q, float)
     return hits

@@ -58,6 +58,7 @@ class Rig:
         self.where = HOME  # HOME, POINT or an object index: where the controller went
         self.xy = tuple(ph.tcp_pos()[:2])
         self.avoid = frozenset()
+        self.descent_avoid = frozenset()  # the avoid set of the last move::down (a held part's descent)
         self.held, self.grip, self.hold_dz = -1, "", 0.0
         self.events = []  # physical events: ("shattered", i), ("flipped", i, over), ...
         self.switch = [False] * ph.n  # latched appliance switches, toggled by button travel

@@ -39,6 +39,10 @@ LID_OPEN_RAD = 1.85  # the open lid's stop, 16 degrees past the vertical
 LID_DAMPING_S = 0.25  # hinge damping over the lid's weight torque (s): a lid falls at most ~4 rad/s
 LEVER_M, LEVER_RAD, LEVER_W = 0.05, math.pi / 6, 0.016
 LEVER_GAP_M, LEVER_GAP_LOW_M, LOW_LID_M = 0.046, 0.020, 0.065
+# a short lid's levers stand only 2 cm off its side, where a hand lowered at a neighbour as tall passes
+# over them: 3.5 cm long, their tips rise 1.75 cm over the hinge, below the hand's underside there
+# (5 cm tips rose into it: two thermoses side by side could not be grasped)
+LEVER_LOW_M = 0.035
 LEVER_RGBA = (0.12, 0.12, 0.12, 1.0)
 BUTTON_TRAVEL_M, BUTTON_ON_M = 0.010, 0.006
 LIQUID_RGBA = (0.25, 0.45, 0.95, 0.7)
@@ -128,8 +132,9 @@ def _add_lid(spec, body, obj, name, mat, mass, meshes):
 
 def lever_size(hx: float, hy: float, hinge_z: float) -> tuple:
     """(length, distance from the hinge's middle) of the thumb levers of a lid (half sizes hx, hy)."""
-    gap = LEVER_GAP_LOW_M if 2 * hx < LOW_LID_M else LEVER_GAP_M
-    return float(np.clip(0.8 * hinge_z, 0.02, LEVER_M)), hy + gap
+    low = 2 * hx < LOW_LID_M
+    gap = LEVER_GAP_LOW_M if low else LEVER_GAP_M
+    return float(np.clip(0.8 * hinge_z, 0.02, LEVER_LOW_M if low else LEVER_M)), hy + gap
 
 
 def _add_levers(spec, b, name, hx, hy, hinge_z, contact) -> None:
