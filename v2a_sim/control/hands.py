@@ -25,9 +25,9 @@ SOFT_N, HARD_N = 18.0, 70.0
 CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
-FLIP_HALF_S = 0.8  # s per half turn (over and back)
+FLIP_HALF_S = {"attach": 0.8, "fingers": 1.5}  # s per half turn (over and back)
 FLIP_SAG = 0.01  # m: the half turn's kinematic check also 1 cm lower
-FLIP_TRIES = 6  # reachable flip poses tried for one whose path is clear of the other objects
+FLIP_TRIES = 16  # reachable flip poses tried for one whose path is clear of the other objects
 HOLD_X, HOLD_RAMP = 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's SUCTION_N, over 10 ticks
 
 
@@ -198,13 +198,15 @@ def flip(rig, _=None) -> dict:
         rig.yaw = yaw
         rig.go(p, ik_mod.down_mat(yaw), allowed=rig.allowed())
     least = 1.0
-    # about the hand's x axis (the pads' friction carries the turn, not their torsion), over and
-    # back as two smooth sweeps: 12 stop-and-go steps of 30 deg (~9 rad/s peaks) flung glasses out
+    # about the hand's x axis (the pads' friction carries the turn, not their torsion; y for a rim
+    # grip, _flip_axis), over and back as two smooth sweeps: 12 stop-and-go steps of 30 deg
+    # (~9 rad/s peaks) flung glasses out; finger grips turn slower (a pinched rim pivots under
+    # fast turns), the suction cup faster (a sealed part creeps on the lip the longer it hangs)
     for half in (tilts[:len(tilts) // 2], tilts[len(tilts) // 2:]):
         qs = [rig.q.copy()]
         for tilt in half:  # the IK chain _reachable checked, each pose seeded by the last
-            qs.append(rig.ik.solve(p, ik_mod.down_mat(rig.yaw, sign * tilt, "x"), qs[-1]).q)
-        for _ in _sweep(rig, qs, FLIP_HALF_S, rig.allowed()):
+            qs.append(rig.ik.solve(p, ik_mod.down_mat(rig.yaw, sign * tilt, _flip_axis(rig)), qs[-1]).q)
+        for _ in _sweep(rig, qs, FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], rig.allowed()):
             least = min(least, ph.obj_up(i))
             if ph.obj_up(i) < 0.0:
                 spill(rig, i)
@@ -214,6 +216,14 @@ def flip(rig, _=None) -> dict:
         raise PhysFail("slip", f"object {i} turned only to up-axis {least:.2f}")
     rig.events.append(("flipped", i, over))
     return {"over": over, "least_up": round(least, 3)}
+
+
+def _flip_axis(rig) -> str:
+    """The hand axis a flip turns about: x (across the fingers: the pads' friction carries the
+    turn) for a straddling grip; y (along the fingers) for a rim grip, whose container hangs
+    beside the pads along the finger axis: about x that offset levered the wall out of the
+    pinch, about y it stays on the axis and the load is the one the grip already carries."""
+    return "y" if rig.rim else "x"
 
 
 def _sweep(rig, qs, duration: float, allowed):
@@ -278,17 +288,17 @@ def _flip_clear(rig, p0, p, tilts, sign, yaw) -> bool:
     from .moves import path_hits
     down = ik_mod.down_mat(rig.yaw)
     poses = [(p0 + (p - p0) * t, down) for t in (0.5, 1.0)] + [(p, ik_mod.down_mat(yaw))]
-    poses += [(p, ik_mod.down_mat(yaw, sign * t, "x")) for t in tilts]
+    poses += [(p, ik_mod.down_mat(yaw, sign * t, _flip_axis(rig))) for t in tilts]
     # and FLIP_SAG lower: the inverted arm reaches its pose (it sags and swings a little) where
     # the stop-and-go turn never did, so a path clear by a hair touched a kettle's lid knob
-    poses += [(p - [0, 0, FLIP_SAG], ik_mod.down_mat(yaw, sign * t, "x")) for t in tilts if t > math.pi / 2]
+    poses += [(p - [0, 0, FLIP_SAG], ik_mod.down_mat(yaw, sign * t, _flip_axis(rig))) for t in tilts if t > math.pi / 2]
     return path_hits(rig, poses, rig.allowed()) == set()
 
 
 def _reachable(rig, p, tilts, sign, yaw) -> bool:
     q = rig.q
     for tilt in tilts:
-        r = rig.ik.solve(p, ik_mod.down_mat(yaw, sign * tilt, "x"), q)
+        r = rig.ik.solve(p, ik_mod.down_mat(yaw, sign * tilt, _flip_axis(rig)), q)
         if not r.ok:
             return False
         q = r.q
