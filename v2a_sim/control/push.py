@@ -1,22 +1,44 @@
 """The push controller: ``move::<dir>`` with the hand lowered next to an object.
 
-The closed fingers start a gap behind the object's face and push it one engine step along the
-direction in a closed loop; the yaw, height and tilt of the hand are chosen so that every link
-stays clear of the other objects along the stroke (a kinematic check on a scratch state).
+The closed fingers come down behind the object and push it one engine step along the direction
+in a closed loop that steers through the object's centre back onto the line; the yaw, height and
+tilt of the hand and where it comes down are chosen so that every link stays clear of the other
+objects along the stroke (a kinematic check on a scratch state) and the object does not tip.
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from . import geometry as geo
-from .moves import STEP, in_workspace, path_hits
+from . import ik as ik_mod
+from .moves import STEP, in_workspace
 from .rig import PhysFail
 
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
-TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch the hand (see _push_pose)
+TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch the hand (see _tilts)
 TIP_RATIO = 1.5  # ... when they are also this many times taller than wide (a toaster is not)
+TILTS = (PUSH_TILT, math.radians(20))  # 20 degrees still puts the hand body 4 mm behind the fingertips
+DROPS = (0.0, 0.03, 0.06)  # come down this much farther back (a lid's thumb lever, an overhanging top)
+BODY_DZ, TIP_DZ = 0.045, 0.009  # the hand body starts this far above the tcp; the fingertips end below it
+TIP_SAFETY = 0.75  # push no higher than this share of the height at which the object would tip
+SPEED_IN, SPEED_PUSH = 0.15, 0.08  # m/s: to just short of the face, then in contact
+SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aimed)
+LOOK = 0.04  # steer at the push line this far ahead of the object
+YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as any: nearest to across first
+TURN_MAX = math.radians(15)  # the hand turns at most this much off its checked yaw while steering
+STROKE_MAX = PUSH_GAP + STEP + 0.05  # the hand goes at most this far past the start
+
+
+class Pose(NamedTuple):
+    yaw: float
+    z: float
+    tilt: float
+    drop: np.ndarray  # where the hand comes down (xy), at or behind the start
+    mat: np.ndarray
+    clear: bool = True  # False: no candidate's path was clear; this one goes farthest before a touch
 
 
 def riders(ph, i: int) -> set:
@@ -45,43 +67,26 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
     cands = [across + k * math.pi / 12 for k in range(-5, 7)]
     if not others:
         return sorted(cands, key=lambda y: abs(y - across))
-    return sorted(cands, key=lambda y: (-round(min(clear(y), 0.02), 3), abs(y - across)))
+    return sorted(cands, key=lambda y: (-round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
 
 
-def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> tuple:
-    """(yaw, fingertip height, hand tilt) of a push whose poses IK reaches with every link clear of
-    the other objects (a kinematic check down to the push height and along the stroke): the low
-    push height first, then one nearer the object's top, so the hand body passes over low
-    neighbours; the cheap geometric choice when none is clear.
+def tip_height(ph, i: int, u) -> float:
+    """Contact height above which a push along u tips object i over its leading edge instead of
+    sliding it (the friction force mu m g times the height against m g times the half width)."""
+    c = ph.obj_pos(i)[:2]
+    r = geo._radius_towards(ph, i, c + u)
+    return r / max(float(ph.scene.objects[i].aff.roughness), 0.05)
 
-    The hand body is 5 cm wide, 1.5 cm wider than the closed fingers, and starts 4.5 cm above the
-    tcp: on an object taller than ``TALL_M`` (and ``TIP_RATIO`` times its width) it would push the
-    upper part and tip a glass over.
-    There the hand pitches ``PUSH_TILT`` about the finger axis, fingertips forward, which puts the
-    hand body behind the fingers' face.
-    """
-    from . import ik as ik_mod
-    ph = rig.ph
-    h = ph.height[i]
-    zp = max(0.0105, min(h / 2.0, 0.035))  # thin parts: fingertips 0.5 mm above the table
-    heights = [zp] + ([min(h - 0.008, zp + 0.03)] if h - 0.008 > zp + 0.01 else [])
-    near = lambda y: rig.yaw + (y - rig.yaw + math.pi / 2) % math.pi - math.pi / 2  # noqa: E731  (as rig.turn)
-    yaws = [v for y in _push_yaws(ph, i, start, u, ride) for v in (near(y), near(y) + math.pi)]
-    p0 = ph.tcp_pos()[:2]
-    over = [(*(p0 + (start - p0) * t), zt) for t in np.linspace(0.0, 1.0, 3)][:-1]
-    for z in heights:
-        stroke = [(*(start + u * t), z) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
-        drop = [(start[0], start[1], zz) for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
-        # from where the hand turns, across to the start and down (clear of the pushed object too,
-        # a coffee maker's overhanging top, until the fingertips reach push height), then along
-        free = allowed - {i}
-        path = [(p, allowed) for p in over] + [(p, free) for p in drop[:-1]] + [(p, allowed) for p in stroke]
-        for y in yaws:
-            tilt = _push_tilt(y, u) if h >= TALL_M and h >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2]) else 0.0
-            mat = ik_mod.down_mat(y, tilt, "y") if tilt else ik_mod.down_mat(y)
-            if path_hits(rig, [(p, mat, a) for p, a in path], allowed, fingers=0.0) == set():
-                return y, z, tilt
-    return yaws[0], zp, 0.0
+
+def contact_height(h: float, z: float, tilt: float) -> float:
+    """Where the hand meets a vertical wall of height h with the tcp at z: a tilted hand leads
+    with its fingertips; an upright one with the hand body when the object reaches it (it stands
+    1.5 cm ahead of the fingers), else along the fingers' face (its middle)."""
+    if tilt:
+        return max(z - TIP_DZ, 0.0)
+    if h > z + BODY_DZ:
+        return z + BODY_DZ
+    return (max(z - TIP_DZ, 0.0) + min(h, z + BODY_DZ)) / 2.0
 
 
 def _push_tilt(yaw: float, u) -> float:
@@ -89,6 +94,161 @@ def _push_tilt(yaw: float, u) -> float:
     lie along it: the tilt would turn them sideways)."""
     xu = -math.sin(yaw) * u[0] + math.cos(yaw) * u[1]  # the hand's x axis against the push
     return math.copysign(PUSH_TILT, xu) if abs(xu) > 0.7 else 0.0
+
+
+def _tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
+    """Hand pitches to try at (yaw, z), best first, those that do not tip the object.
+
+    The hand body is 5 cm wide, 1.5 cm wider than the closed fingers, and starts 4.5 cm above the
+    tcp: on an object taller than ``TALL_M`` (and ``TIP_RATIO`` times its width) it would push the
+    upper part and tip a glass over. There the hand pitches about the finger axis, fingertips
+    forward, which puts the hand body behind the fingers' face.
+    """
+    h = ph.height[i]
+    sign = _push_tilt(yaw, u)
+    tall = h >= TALL_M and h >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2])
+    tilted = [math.copysign(t, sign) for t in TILTS] if sign else []
+    order = tilted + [0.0] if tall else [0.0] + tilted
+    return [t for t in order if contact_height(h, z, t) <= zmax]
+
+
+def _heights(ph, i: int) -> list:
+    """Push heights (tcp), low first: half the object's height (1.05-3.5 cm; thin parts: fingertips
+    just above the table), the height where the hand body passes over the object's top, and one
+    3 cm higher (the hand body over low neighbours)."""
+    h = ph.height[i]
+    zp = max(0.0105, min(h / 2.0, 0.035))
+    out = [zp]
+    over = h - BODY_DZ + 0.006
+    if zp + 0.005 < over < zp + 0.03:
+        out.append(over)
+    if h - 0.008 > zp + 0.01:
+        out.append(min(h - 0.008, zp + 0.03))
+    return out
+
+
+def _first_hit(rig, poses) -> int:
+    """Index of the first of ``poses`` ((tcp point, orientation, allowed)) at which the arm would
+    touch an object outside that pose's allowed set (a kinematic check on a scratch copy of the
+    state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
+    len(poses) when the path is clear, -1 when a pose is out of reach."""
+    import mujoco
+    from .moves import _POSE_DATA
+    ph = rig.ph
+    d = _POSE_DATA.get(ph)
+    if d is None:
+        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    q = np.asarray(rig.q, float)
+    d.qpos[:] = ph.data.qpos
+    d.qpos[ph.finger_qadr] = 0.0
+    for k, (p, mat, ok) in enumerate(poses):
+        r = rig.ik.solve(p, mat, q)
+        if not r.ok:
+            r = rig.ik.solve(p, mat, ik_mod.REST)
+            if not r.ok:
+                return -1
+        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
+        for t in np.arange(1, n + 1) / n:
+            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
+            mujoco.mj_fwdPosition(ph.model, d)
+            if any(o not in ok for o in ph.arm_touches(d)):
+                return k
+        q = np.asarray(r.q, float)
+    return len(poses)
+
+
+def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
+    """The first (height, drop point, yaw, tilt) whose path IK reaches with every link clear of the
+    other objects: across from where the hand turns to above the drop point and down (clear of
+    the pushed object too until push height), along to the start, and the stroke; heights and
+    tilts that would tip the object are not tried. When none is clear, the one whose path goes
+    farthest before its first touch."""
+    ph = rig.ph
+    zmax = TIP_SAFETY * tip_height(ph, i, u)
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi / 2) % math.pi - math.pi / 2  # noqa: E731  (as rig.turn)
+    yaws = [v for y in _push_yaws(ph, i, start, u, ride) for v in (near(y), near(y) + math.pi)]
+    p0 = ph.tcp_pos()[:2]
+    free = allowed - {i}
+    heights = [z for z in _heights(ph, i) if any(_tilts(ph, i, y, u, z, zmax) for y in yaws)] or [_heights(ph, i)[0]]
+    best, best_k = None, -2
+    for z in heights:
+        stroke = [((*(start + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
+        for back in DROPS:
+            drop = start - u * back
+            over = [((*(p0 + (drop - p0) * t), zt), free) for t in (0.0, 0.5)]
+            fall = [((drop[0], drop[1], zz), free)
+                    for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
+            fall[-1] = (fall[-1][0], allowed)  # at push height the hand may touch the object (a lid's lever)
+            path = over + fall + ([((*(start - u * (back / 2)), z), free)] if back else []) + stroke
+            for y in yaws:
+                for tilt in _tilts(ph, i, y, u, z, zmax) or ([0.0] if z == heights[0] else []):
+                    mat = ik_mod.down_mat(y, tilt, "y") if tilt else ik_mod.down_mat(y)
+                    k = _first_hit(rig, [(p, mat, a) for p, a in path])
+                    if k == len(path):
+                        return Pose(y, z, tilt, drop, mat)
+                    if k > best_k:
+                        best, best_k = Pose(y, z, tilt, drop, mat, False), k
+    return best
+
+
+def _glide(rig, q, ticks: int, allowed) -> None:
+    """Joint targets along a straight line to ``q`` at constant speed, led by the servos' lag (so
+    consecutive glides make one continuous motion, not a stop at every waypoint)."""
+    ph, q0 = rig.ph, rig.q.copy()
+    lead = np.minimum(rig._lead / (ticks * ph.dt_tick), 0.5)
+    for k in range(1, ticks + 1):
+        ph.set_arm_ctrl(q0 + (q - q0) * (k / ticks + lead))
+        rig.tick(1, allowed)
+    rig.q = np.asarray(q, float).copy()
+
+
+def _steer_yaw(yaw0: float, u, a) -> float:
+    """The hand yaw that turns its leading flat face square to the aim a (a flat face pushes along its
+    normal, wherever it meets a round part): the fingers across the push or along it; within
+    TURN_MAX of the chosen yaw (its clearance was checked); a hand at a slant leads with an edge
+    and keeps its yaw."""
+    c = abs(math.cos(yaw0) * u[0] + math.sin(yaw0) * u[1])  # finger axis against the push
+    if c < 0.5:
+        want = math.atan2(a[1], a[0]) + math.pi / 2
+    elif c > 0.85:
+        want = math.atan2(a[1], a[0])
+    else:
+        return yaw0
+    d = (want - yaw0 + math.pi / 2) % math.pi - math.pi / 2
+    return yaw0 + max(-TURN_MAX, min(TURN_MAX, d))
+
+
+def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
+    """Closed loop: every SEG_S the object is read, and the hand moves on towards a point LOOK
+    ahead on the push line with its face turned square to that aim (a flat face pushes along its
+    normal: a drifted object is steered back), until the object has gone one step or the hand its
+    whole stroke. The hand glides at a constant speed in contact (stop-and-go shoved light glasses
+    over)."""
+    ph = rig.ph
+    n = np.array([-u[1], u[0]])
+    hand = start + u * (PUSH_GAP - 0.012)
+    rig.line([hand[0], hand[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
+    ticks = max(1, int(round(SEG_S / ph.dt_tick)))
+    for k in range(40):
+        c = ph.obj_pos(i)[:2]
+        if float((c - c0) @ u) >= STEP - 0.004 or float((hand - start) @ u) >= STROKE_MAX - 1e-9:
+            break
+        _check_blocked(ph, i, ride)
+        a = u * LOOK - n * float((c - c0) @ n)
+        a /= np.linalg.norm(a)
+        hand = hand + a * SPEED_PUSH * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
+        hand = start + u * min(float((hand - start) @ u), STROKE_MAX) + n * float((hand - start) @ n)
+        yaw = _steer_yaw(pose.yaw, u, a)
+        mat = ik_mod.down_mat(yaw, pose.tilt, "y") if pose.tilt else ik_mod.down_mat(yaw)
+        _glide(rig, rig.solve([hand[0], hand[1], pose.z], mat), ticks, allowed)
+    ph.set_arm_ctrl(rig.q)
+    _check_blocked(ph, i, ride)
+
+
+def _check_blocked(ph, i: int, ride) -> None:
+    hit = ph.object_touches(i) - {-2} - ride
+    if hit:
+        raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
 
 
 def push(rig, d: str, u: np.ndarray) -> dict:
@@ -107,30 +267,22 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     ride = riders(ph, i)
     allowed = rig.allowed(i, *ride)
     back = geo._radius_towards(ph, i, c0[:2] - u) + PUSH_GAP
-    h = ph.height[i]
     start = c0[:2] - u * back
-    zt = max(c0[2] + h + 0.03, ph.tcp_pos()[2])
+    zt = max(c0[2] + ph.height[i] + 0.05, ph.tcp_pos()[2])  # 3 cm: a thermos's top met the pitching hand
     rig.line([*ph.tcp_pos()[:2], zt], allowed=allowed, step=0.06)
     ph.set_fingers(0.0)
-    from . import ik as ik_mod
-    yaw, zp, tilt = _push_pose(rig, i, start, u, ride, allowed, zt)
-    rig.turn(yaw, allowed=allowed, exact=True)
-    mat = ik_mod.down_mat(rig.yaw, tilt, "y") if tilt else None
-    rig.line([start[0], start[1], zt], allowed=allowed, step=0.06, mat=mat)
-    rig.line([start[0], start[1], zp], allowed=allowed, step=0.06, mat=mat)
-    for k in range(1, 13):  # closed loop: push until the object has gone one step
-        along = float((ph.obj_pos(i)[:2] - c0[:2]) @ u)
-        if along >= STEP - 0.004:
-            break
-        hand = start + u * min(PUSH_GAP + STEP * k / 8, PUSH_GAP + STEP + 0.02)
-        rig.go([hand[0], hand[1], zp], mat, speed=0.15, allowed=allowed, settle=3, tol=None)
-        hit = ph.object_touches(i) - {-2} - ride
-        if hit:
-            raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
+    pose = _push_pose(rig, i, start, u, ride, allowed, zt)
+    if not pose.clear:
+        rig.notes.append("no push pose with a clear path; the one that goes farthest")
+    rig.yaw = pose.yaw
+    rig.go(ph.tcp_pos(), pose.mat, allowed=allowed)  # turn and pitch up here, clear of the object
+    rig.line([pose.drop[0], pose.drop[1], zt], allowed=allowed, step=0.06, mat=pose.mat)
+    rig.line([pose.drop[0], pose.drop[1], pose.z], allowed=allowed, step=0.06, mat=pose.mat)
+    _stroke(rig, i, c0[:2], u, start, pose, allowed, ride)
     rig.tick(15, allowed)
     moved = ph.obj_pos(i)[:2] - c0[:2]
     along, side = float(moved @ u), float(abs(moved @ np.array([-u[1], u[0]])))
     rig.xy = tuple(ph.obj_pos(i)[:2])
     if not (0.06 <= along <= 0.14 and side <= 0.04):
         raise PhysFail("push_failed", f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
-    return {"moved_m": [round(along, 4), round(side, 4)]}
+    return {"moved_m": [round(along, 4), round(side, 4)], "push": [round(math.degrees(pose.tilt)), round(pose.z, 4)]}

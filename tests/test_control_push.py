@@ -1,0 +1,84 @@
+"""The push controller on a free table: each kind of object pushed one step in each direction.
+
+Invariants of ``move::<dir>`` with the hand lowered (v2a_sim/control/push.py): the object slides
+one engine step (6-14 cm along, under 4 cm aside, the controller's own push_failed bounds), the
+task push_dir is done physically (within 3 cm of the step's end, never lifted), and the push
+height and hand pitch never tip what they push (the tip rule is checked on its own).
+"""
+from __future__ import annotations
+
+import math
+import random
+
+import numpy as np
+import pytest
+
+from v2a_sim.sim.sampler import variant_object
+
+DIRS = ("left", "right", "front", "behind")
+# one of each shape the catalogue has: tall and narrow (can, glass, thermos, wine glass), a bowl,
+# a mug, boxes (toaster, food box), a tall heavy appliance, thin flat parts (spoon, scissors)
+KEYS = ("soda_can", "glass2", "thermos1", "wine_glass1", "bowl2", "mug2", "toaster1", "food_box1",
+        "coffee_maker1", "spoon1", "scissors1")
+
+
+def _scene(key: str, yaw: float, seed: int = 0) -> dict:
+    o = variant_object(random.Random(seed), key)
+    o["3d_coords"] = [0.48, 0.0, 0.0]
+    o["orientation"] = [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+    return {"objects": [o]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", KEYS)
+def test_push_each_direction_on_a_free_table(key):
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    ph = new(_scene(key, 0.3))
+    bad = []
+    for d in DIRS:
+        out = rollout(ph, "push_dir", [0], {"direction": d}, ["move::0", "move::down", f"move::{d}"])
+        step = out["steps"][-1]
+        along, aside = step.get("moved_m") or (None, None)
+        if not (out["physical"]["success"] and along is not None and 0.06 <= along <= 0.14 and aside < 0.04):
+            bad.append((d, out["physical"]["error"], step.get("moved_m"), out["physical"]["message"][:80]))
+        assert out["symbolic"]["success"], out["symbolic"]
+    assert not bad, bad
+
+
+@pytest.mark.slow
+def test_pushed_tall_objects_stay_upright():
+    """A can, a thermos and a glass end upright after a push in every direction (the hand pitches and
+    pushes low enough that friction slides them rather than tips them)."""
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    for key in ("soda_can", "thermos1", "glass2"):
+        ph = new(_scene(key, 1.2, seed=1))
+        for d in DIRS:
+            rollout(ph, "push_dir", [0], {"direction": d}, ["move::0", "move::down", f"move::{d}"])
+            assert ph.obj_up(0) > 0.95, (key, d, ph.obj_up(0))
+
+
+def test_tip_rule_and_contact_height():
+    """The tip height grows with the half width and falls with friction; a pitched hand meets a wall
+    with its fingertips, an upright one with the hand body when the object reaches it."""
+    from v2a_sim.control import push
+    assert push.contact_height(0.20, 0.035, push.PUSH_TILT) == pytest.approx(0.035 - push.TIP_DZ)
+    assert push.contact_height(0.20, 0.035, 0.0) == pytest.approx(0.035 + push.BODY_DZ)
+    low = push.contact_height(0.03, 0.0105, 0.0)
+    assert 0.0 < low < 0.03
+    # the candidate tilts for a tall narrow object put the pitched hand first, and drop any that tip
+    ph = _Fake(height=0.15, bbox=(0.044, 0.044, 0.15), roughness=0.35)
+    u = np.array([1.0, 0.0])
+    tilts = push._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.75 * 0.022 / 0.35)
+    assert tilts and all(t != 0.0 for t in tilts)
+    assert push._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.001) == []
+
+
+class _Fake:
+    """The few Physics read-outs _tilts needs."""
+
+    def __init__(self, height, bbox, roughness):
+        from types import SimpleNamespace
+        self.height = [height]
+        self.scene = SimpleNamespace(objects=[SimpleNamespace(bbox=list(bbox), aff=SimpleNamespace(roughness=roughness))])
