@@ -54,6 +54,10 @@ CLOSE_LAG = 0.15  # as LAG, for the push that closes a lid
 SETTLE_STEPS = 40  # at most 40 x 4 ticks for a lid to fall shut
 HOLD_TICKS = 12  # ticks the rod keeps the lever down at the end of an opening
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
+# Past the vertical a lever pointing down is turned by pushing its tip sideways, which slides the
+# object (a 20 cm pot slid 10 cm, and the rod, chasing the moving hinge, pushed the lid back shut):
+# once the lid is OVER_RAD past the vertical and the object has slid SLIDE_M, the push stops there.
+OVER_RAD, SLIDE_M = 0.05, 0.005
 
 
 class Lid(NamedTuple):
@@ -147,12 +151,15 @@ def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float
     th = ph.lid_angle(i)
     sign = 1.0 if goal > th else -1.0
     a = th
+    start = ph.obj_pos(i)[:2]
     ph.set_arm_stiffness(COMPLIANCE)  # DEPTH then presses with about 1 N, not the stiff arm's 30
     try:
         for k in range(MAX_PUSHES):
             th = ph.lid_angle(i)
             if sign * (th - goal) >= 0:
                 break
+            if sign * (th - math.pi / 2) > OVER_RAD and np.linalg.norm(ph.obj_pos(i)[:2] - start) > SLIDE_M:
+                break  # past the vertical the lid's weight carries it; pressing on only slides the object
             slow = 0.5 if abs(th - math.pi / 2) < 0.35 else 1.0  # gently over the vertical
             a = a + sign * STEP_RAD * slow * (k >= PRESS_STEPS)  # press first, then carry the lid along
             a = th + sign * min(max(sign * (a - th), 0.0), lag)
