@@ -36,11 +36,10 @@ def bare(ph, log) -> float:
     replay follows the rollout's trajectory (``replay_max_dev`` checks it).
     Applying a model edit (and its ``mj_setConst``) is not timed: it is not ``mj_step``.
     """
-    import mujoco
-    from v2a_sim.control.physics import SUBSTEPS
+    from v2a_sim.control.physics import advance
     ph.reset()
     m, d = ph.model, ph.data
-    spent, pulled = np.zeros(2), False
+    spent, pulled, prev, arm = np.zeros(2), False, ph.ctrl_prev, ph._arm_ctrl
     t0 = _clock()
     for c, x, e in log:
         if e is not None:
@@ -51,7 +50,7 @@ def bare(ph, log) -> float:
         if x is not None or pulled:
             d.xfrc_applied[:] = 0.0 if x is None else x
             pulled = x is not None
-        mujoco.mj_step(m, d, nstep=SUBSTEPS)
+        prev = advance(m, d, arm, prev)  # mj_step over the tick, the servo targets ramped as in the rollout
     return spent + _clock() - t0
 
 

@@ -107,11 +107,11 @@ def roughness(rig) -> dict:
     if not samples:
         raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
     p = ph.tcp_pos()
-    d = _slide_dir(ph, i, p) * 0.015
+    d = _slide_dir(ph, i, p) * 0.025
     ratios, dz = [], 0.0
-    for k in range(1, 9):  # force-guided: follow the surface down (a plate's dish, a slot's edge)
+    for k in range(1, 11):  # force-guided: follow the surface down (a plate's dish, a slot's edge)
         for _ in range(6):
-            rig.go(p + d * k / 8 + [0.0, 0.0, dz], speed=0.05, allowed=rig.allowed(i), settle=1, tol=None)
+            rig.go(p + d * k / 10 + [0.0, 0.0, dz], speed=0.05, allowed=rig.allowed(i), settle=1, tol=None)
             fn, ft = ph.contact_forces(i)
             if fn > 0.3 or dz < -0.006:
                 break
@@ -121,7 +121,9 @@ def roughness(rig) -> dict:
     rig.line([*ph.tcp_pos()[:2], p[2] + 0.03], allowed=rig.allowed(i))
     if len(ratios) < 3:
         raise PhysFail("no_contact", f"the fingertip lost contact with object {i} while sliding")
-    return _record(rig, "roughness", i, round(float(np.median(ratios)), 3), "friction_coefficient")
+    # the tangential force builds up over the first centimetre (the contact's pre-slide
+    # compliance): the friction ratio is read once it slides, over the last samples
+    return _record(rig, "roughness", i, round(float(np.median(ratios[-4:])), 3), "friction_coefficient")
 
 
 def _slide_dir(ph, i: int, p) -> np.ndarray:

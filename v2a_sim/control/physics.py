@@ -23,6 +23,25 @@ from . import vacuum
 
 G = 9.81
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
+_FRACS = tuple((k + 1) / SUBSTEPS for k in range(SUBSTEPS))
+
+
+def advance(m, d, arm, prev) -> np.ndarray:
+    """One control tick: SUBSTEPS physics steps with the arm servos' targets ramped linearly from
+    ``prev`` (the last tick's) to the ones now in ``d.ctrl[arm]``, as a servo drive interpolates
+    its set-points; returns the new targets.  Held flat, each tick's target step kicked the hand
+    and a held glass crept along the pads until squeezed out.  The rollout benchmark's replay
+    calls this too, so it replays the same motion."""
+    new = d.ctrl[arm].copy()
+    if np.array_equal(new, prev):
+        mujoco.mj_step(m, d, nstep=SUBSTEPS)
+        return new
+    step = new - prev
+    for f in _FRACS:
+        d.ctrl[arm] = prev + step * f
+        mujoco.mj_step(m, d)
+    d.ctrl[arm] = new
+    return new
 FINGER_CLOSE = -0.015  # finger target that squeezes (past the joint's closed limit)
 _BADQPOS, _BADQVEL, _BADQACC = (int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                                 int(mujoco.mjtWarning.mjWARN_BADQACC))
@@ -129,13 +148,15 @@ class Physics:
         mujoco.mj_forward(m, d)
         self.time_steps = 0
         self._last_edits = None  # what the replay log saw last (see _record)
+        self.ctrl_prev = d.ctrl[self._arm_ctrl].copy()  # the servo targets the next tick ramps from
 
     # ------------------------------------------------------------ stepping
     def step(self, ticks: int = 1) -> bool:
         """Advance ``ticks`` control ticks; False when the state went non-finite.
 
         While the vacuum is on, the suction pull (v2a_sim.sim.suction) is
-        recomputed once per tick and held over the tick's substeps.  MuJoCo
+        recomputed once per tick and held over the tick's substeps; the arm's
+        servo targets ramp over them (:func:`advance`).  MuJoCo
         resets a diverging state itself (and warns), so finiteness is read from
         those warnings as well as from the velocities.
         """
@@ -145,7 +166,7 @@ class Physics:
                 vacuum.apply(m, d, True, self.suction_force)
             if self.ctrl_log is not None:
                 self._record()
-            mujoco.mj_step(m, d, nstep=SUBSTEPS)
+            self.ctrl_prev = advance(m, d, self._arm_ctrl, self.ctrl_prev)
         self.time_steps += SUBSTEPS * ticks
         return self.finite()
 
