@@ -191,6 +191,10 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     return best
 
 
+def _mat(yaw: float, tilt: float) -> np.ndarray:
+    return ik_mod.down_mat(yaw, tilt, "y") if tilt else ik_mod.down_mat(yaw)
+
+
 def _glide(rig, q, ticks: int, allowed) -> None:
     """Joint targets along a straight line to ``q`` at constant speed, led by the servos' lag (so
     consecutive glides make one continuous motion, not a stop at every waypoint)."""
@@ -238,9 +242,15 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         a /= np.linalg.norm(a)
         hand = hand + a * SPEED_PUSH * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), STROKE_MAX) + n * float((hand - start) @ n)
-        yaw = _steer_yaw(pose.yaw, u, a)
-        mat = ik_mod.down_mat(yaw, pose.tilt, "y") if pose.tilt else ik_mod.down_mat(yaw)
-        _glide(rig, rig.solve([hand[0], hand[1], pose.z], mat), ticks, allowed)
+        p = (hand[0], hand[1], pose.z)
+        mat = _mat(_steer_yaw(pose.yaw, u, a), pose.tilt)
+        if _first_hit(rig, [(p, mat, allowed)]) != 1:  # the turned hand would meet a neighbour
+            mat = pose.mat
+        try:
+            q = rig.solve(p, mat)
+        except PhysFail:  # out of the arm's reach: the push ends here, judged by how far the object went
+            break
+        _glide(rig, q, ticks, allowed)
     ph.set_arm_ctrl(rig.q)
     _check_blocked(ph, i, ride)
 
