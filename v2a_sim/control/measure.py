@@ -107,7 +107,7 @@ def roughness(rig) -> dict:
     if not samples:
         raise PhysFail("no_contact", f"the fingertip found no surface on object {i}")
     p = ph.tcp_pos()
-    d = _slide_dir(ph, i, p) * 0.025
+    d = _slide_dir(rig, i, p, 0.025) * 0.025
     ratios, dz = [], 0.0
     for k in range(1, 11):  # force-guided: follow the surface down (a plate's dish, a slot's edge)
         for _ in range(6):
@@ -126,15 +126,20 @@ def roughness(rig) -> dict:
     return _record(rig, "roughness", i, round(float(np.median(ratios[-4:])), 3), "friction_coefficient")
 
 
-def _slide_dir(ph, i: int, p) -> np.ndarray:
-    """The horizontal direction (of four) along which the top stays under the fingertip longest."""
+def _slide_dir(rig, i: int, p, length: float) -> np.ndarray:
+    """The horizontal direction (of four) along which the top stays under the fingertip longest,
+    among those whose far end the arm reaches (near the base a slide towards it may not be)."""
+    from . import ik as ik_mod
+    ph = rig.ph
     yaw = ph.obj_yaw(i)
-    best, out = -1, np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    mat = ik_mod.down_mat(rig.yaw)
+    best, out = (-1, -1), np.array([math.cos(yaw), math.sin(yaw), 0.0])
     for k in range(4):
         v = np.array([math.cos(yaw + k * math.pi / 2), math.sin(yaw + k * math.pi / 2), 0.0])
         hits = sum(geo.ray_down(ph, p[:2] + v[:2] * t)[0] == i for t in (0.005, 0.01, 0.015, 0.02))
-        if hits > best:
-            best, out = hits, v
+        key = (int(rig.ik.solve(p + v * length, mat, rig.q).ok), hits)
+        if key > best:
+            best, out = key, v
     return out
 
 
