@@ -56,8 +56,9 @@ HOLD_TICKS = 12  # ticks the rod keeps the lever down at the end of an opening
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 # Past the vertical a lever pointing down is turned by pushing its tip sideways, which slides the
 # object (a 20 cm pot slid 10 cm, and the rod, chasing the moving hinge, pushed the lid back shut):
-# once the lid is OVER_RAD past the vertical and the object has slid SLIDE_M, the push stops there.
-OVER_RAD, SLIDE_M = 0.05, 0.005
+# once the lid has been OVER_RAD past the vertical and the object slides SLIDE_M or the lid turns
+# BACK_RAD back, the push stops there.
+OVER_RAD, SLIDE_M, BACK_RAD = 0.05, 0.003, 0.02
 
 
 class Lid(NamedTuple):
@@ -151,14 +152,16 @@ def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float
     th = ph.lid_angle(i)
     sign = 1.0 if goal > th else -1.0
     a = th
-    start = ph.obj_pos(i)[:2]
+    start, best = ph.obj_pos(i)[:2], sign * th
     ph.set_arm_stiffness(COMPLIANCE)  # DEPTH then presses with about 1 N, not the stiff arm's 30
     try:
         for k in range(MAX_PUSHES):
             th = ph.lid_angle(i)
             if sign * (th - goal) >= 0:
                 break
-            if sign * (th - math.pi / 2) > OVER_RAD and np.linalg.norm(ph.obj_pos(i)[:2] - start) > SLIDE_M:
+            best = max(best, sign * th)
+            if best - sign * math.pi / 2 > OVER_RAD and (np.linalg.norm(ph.obj_pos(i)[:2] - start) > SLIDE_M
+                                                         or sign * th < best - BACK_RAD):
                 break  # past the vertical the lid's weight carries it; pressing on only slides the object
             slow = 0.5 if abs(th - math.pi / 2) < 0.35 else 1.0  # gently over the vertical
             a = a + sign * STEP_RAD * slow * (k >= PRESS_STEPS)  # press first, then carry the lid along
