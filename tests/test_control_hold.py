@@ -23,7 +23,6 @@ from v2a_sim.control.physics import FINGER_CLOSE, new  # noqa: E402
 from v2a_sim.control.registry import CONTROLLERS  # noqa: E402
 from v2a_sim.control.rig import PhysFail  # noqa: E402
 from v2a_sim.control.rollout import execute, rollout  # noqa: E402
-from v2a_sim.sim import meshes  # noqa: E402
 
 # (instance, variant seed): one per liftable category, fingers (soft, hard, rim) and suction
 HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can", 0), ("thermos1", 0),
@@ -31,10 +30,9 @@ HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can
         ("plate1", 0), ("baking_tray1", 0),
         ("glass3", 0),  # a plastic glass in a hard grip: it crept to the pad edge under per-tick servo steps
         ("pan2", 0)]  # 1.6 kg on the 24 mm cup: it peeled off when tilted under per-tick servo steps
-# known physical failures, strict: a fix shows up
-KNOWN = [pytest.param("bowl1", 0, marks=pytest.mark.xfail(meshes.pack_dir() is not None and meshes.mode() != "procedural",
-                                                           strict=True, reason="the pack's glass bowl1 held by its rim "
-                                                           "pivots in the pinch when inverted"))]
+# the pack's glass bowl1 held by its rim pivoted in an 18 N pinch when inverted (a strict known
+# failure until the soft rim pinch went to hands.RIM_SOFT_N)
+KNOWN = [("bowl1", 0)]
 
 
 def _case(inst: str, seed: int):

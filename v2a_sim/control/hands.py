@@ -5,7 +5,8 @@ Physical models, each read from the simulated state:
   object is held when both finger pads press it (friction does the holding);
   attach extends the suction cup until it touches and turns the adhesion on.
 - fragility: a glass or ceramic object breaks when a pad presses it harder than
-  ``CRUSH_N`` or when it hits something faster than ``IMPACT_MPS``.
+  ``CRUSH_N`` (the net force of a finger, :func:`press_forces`) or when it hits
+  something faster than ``IMPACT_MPS``.
 - weight: the wrist force sensor, held still, against the empty-hand tare.
 """
 from __future__ import annotations
@@ -16,12 +17,16 @@ import numpy as np
 
 from . import geometry as geo
 from . import ik as ik_mod
-from .moves import controller, check_held
+from .moves import controller, check_held, rise
 from .physics import FINGER_CLOSE, G
 from .rig import PhysFail, smooth
 from ..sim.suction import SUCTION_N
 
 SOFT_N, HARD_N = 18.0, 70.0
+# a soft pinch on a bowl's rim: the bowl hangs 4 cm beside the pads, and turned over in a flip its
+# weight rocks the pinch (a moment the pads' normal force carries over their 1 cm half height); at
+# 18 N the 280-300 g bowls pivoted out (bowl1, bowl2), at 25 N they hold, 10 N below CRUSH_N
+RIM_SOFT_N = 25.0
 CRUSH_N = 35.0
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
@@ -49,6 +54,30 @@ def _holding_up(rig) -> int:
     if rig.lowered():
         raise PhysFail("arm_down", "the held object is not raised")
     return rig.held
+
+
+def press_forces(ph, i: int) -> tuple:
+    """Net force (N) each finger presses object i with: the magnitude of the vector sum of its
+    contacts' forces (normal and friction, world axes).
+
+    ``Physics.pad_forces`` adds the contacts' normal magnitudes, which reads what a pad carries
+    when it meets one face; a pad that meets a convex-decomposed wall at two to four hull
+    pieces (their facets at 45-90 deg to the squeeze) reads up to 2.5 times the actuator's
+    force, though the finger can push the object no harder than its actuator and inertia."""
+    import mujoco
+    d, m = ph.data, ph.model
+    out = [np.zeros(3), np.zeros(3)]
+    side, owner, f6 = ph._finger_side_l, ph._owner_l, np.zeros(6)
+    for c, (a, b) in enumerate(d.contact.geom[:d.ncon].tolist()):
+        if owner[b] == i and side[a]:
+            k, sgn = side[a], 1.0  # contact frame's normal points from geom1 (the finger) to geom2
+        elif owner[a] == i and side[b]:
+            k, sgn = side[b], -1.0
+        else:
+            continue
+        mujoco.mj_contactForce(m, d, c, f6)
+        out[k - 1] += sgn * (d.contact.frame[c].reshape(3, 3).T @ f6[:3])
+    return tuple(float(np.linalg.norm(v)) for v in out)
 
 
 def shatter(rig, i: int, why: str) -> None:
@@ -99,7 +128,7 @@ def grasp(rig, grip: str) -> dict:
             rig.grip = ""
             raise PhysFail("no_grip", f"the suction cup found no surface of object {i}")
     else:
-        force = SOFT_N if grip == "soft" else HARD_N
+        force = HARD_N if grip == "hard" else RIM_SOFT_N if rig.rim else SOFT_N
         start = ph.finger_opening() / 2
         for k in range(1, 16):  # close over 0.12 s so the pads meet the object gently
             ph.set_fingers(start + (FINGER_CLOSE - start) * k / 15, force)
@@ -107,7 +136,7 @@ def grasp(rig, grip: str) -> dict:
         held = []
         for _ in range(15):
             rig.tick(1, rig.allowed(i))
-            held.append(max(ph.pad_forces(i)))
+            held.append(max(press_forces(ph, i)))
         peak = float(np.mean(held[-8:]))
         if ph.scene.objects[i].aff.fragile and peak > CRUSH_N:
             shatter(rig, i, f"pad force {peak:.0f} N")
@@ -118,7 +147,7 @@ def grasp(rig, grip: str) -> dict:
             raise PhysFail("no_grip", f"the fingers closed without holding object {i}")
     rig.held = i
     rig.hold_dz = float(ph.tcp_pos()[2] - ph.obj_pos(i)[2])
-    return {"grip": grip, "pad_n": [round(f, 1) for f in ph.pad_forces(i)]}
+    return {"grip": grip, "pad_n": [round(f, 1) for f in press_forces(ph, i)]}
 
 
 @controller("release")
@@ -128,6 +157,9 @@ def release(rig, _=None) -> dict:
     if h < 0 or not rig.held_now(h):
         raise PhysFail("gripper_empty", "nothing is held")
     raised = not rig.lowered()
+    if raised:
+        _aim_drop(rig, h)
+    _let_go(rig, h)
     ph.set_fingers(0.04)
     ph.set_suction(0.0, on=False)
     rig.held, rig.grip = -1, ""
@@ -139,7 +171,72 @@ def release(rig, _=None) -> dict:
             break
     if raised:
         rig.notes.append(f"object {h} dropped from {ph.tcp_pos()[2]:.2f} m")
+        rise(rig, rig.allowed(h, rig.where))
     return {"rest": np.round(ph.obj_pos(h), 3).tolist(), "upright": round(ph.obj_up(h), 3)}
+
+
+DROP_ABOVE = 0.03  # m: a part dropped into an open container is let go with its bottom this far above the rim
+
+
+def _into(ph, h: int, j: int) -> bool:
+    """j is an open container whose opening h's footprint passes in any yaw (moves.placement_bottom's rule)."""
+    if j < 0:
+        return False
+    a, e = ph.scene.objects[j].aff, ph.scene.objects[h].bbox
+    return bool(a.container and max(e[0], e[1]) <= a.opening and (not a.lid or ph.lid_angle(j) > 1.0))
+
+
+def _aim_drop(rig, h: int) -> None:
+    """Let go over an open container: the held part is lowered into it first, as ``move::down`` would.
+
+    Dropped as it hung from travel height, parts missed or went through: the grasp holds a part
+    up to a centimetre off the tcp (move::j brings the tcp, not the part, over j), and a 2.9 cm
+    glass fell beside a 4.2 cm opening; 4 mm scissors met a box's 3.6 mm floor at 1.3-2.1 m/s
+    (2-4 mm per 2 ms step, on the plastic's 16 ms contact) and came out under it.  So the hand
+    brings the part's centre over the cavity, goes down to ``DROP_ABOVE`` over the rim when that
+    path is clear of the other objects, and then makes the guarded descent of ``lower_held``
+    into the cavity.  A fragile part is only aimed: dropped from travel height it breaks, as
+    the engine says (a raised fragile release shatters).
+    """
+    from .moves import lower_held, open_lid_geoms, path_hits
+    ph, j = rig.ph, rig.where
+    if not _into(ph, h, j):
+        return
+    p = ph.tcp_pos()
+    c = geo.cavity(ph, j)
+    xy = c[0] + (p[:2] - ph.obj_pos(h)[:2])
+    rig.go([xy[0], xy[1], p[2]], speed=0.2, allowed=rig.allowed(), tol=0.002)
+    z = c[3] + DROP_ABOVE + (p[2] - ph.obj_pos(h)[2])
+    if ph.scene.objects[h].aff.fragile or z > p[2] - 0.03:
+        rig.tick(6, rig.allowed())
+        return
+    from .lids import clear_of_lid  # the hand's long side along an open lid's hinge, as lower_held turns it
+    rig.descent_avoid = rig.avoid
+    clear_of_lid(rig, j)
+    path = [(np.array([xy[0], xy[1], p[2] + (z - p[2]) * k / 4]), ik_mod.down_mat(rig.yaw)) for k in range(1, 5)]
+    if path_hits(rig, path, rig.allowed(j), forbid=open_lid_geoms(ph, j)) != set():
+        rig.tick(6, rig.allowed())
+        return
+    rig.line([xy[0], xy[1], z], allowed=rig.allowed(), step=0.05)
+    lower_held(rig, j)
+
+
+def _let_go(rig, h: int) -> None:
+    """Fingers: the squeeze eased off over 0.1 s before they open, so the pads part evenly.
+
+    Opened at once from a 70 N squeeze, the pad that leaves last kicks the part sideways
+    (a dropped glass flew 2.5 cm aside)."""
+    ph = rig.ph
+    if rig.grip not in ("soft", "hard"):
+        return
+    f0 = float(ph.model.actuator_forcerange[ph.finger_act][0, 1])
+    for k in range(1, 13):
+        ph.set_fingers(FINGER_CLOSE, f0 + (1.0 - f0) * k / 12)
+        rig.tick(1, rig.allowed(h, rig.where))
+    w = ph.finger_opening() / 2
+    for k in range(1, 11):  # the pads back off 1 cm slowly, then open
+        ph.set_fingers(w + 0.01 * k / 10, 10.0)
+        rig.tick(1, rig.allowed(h, rig.where))
 
 
 # ---------------------------------------------------------------- held-object motions

@@ -142,7 +142,18 @@ def rim_grip(ph, j: int) -> bool:
     """A lidless portable container too wide to straddle, gripped by fingers: take it by its rim
     (an appliance such as the blender is not lifted, so the hand hovers over it)."""
     a = ph.scene.objects[j].aff
-    return a.container and a.liftable and not a.lid and a.grip in ("soft", "hard") and not geo.straddles(ph, j)
+    return (a.container and a.liftable and not a.lid and a.grip in ("soft", "hard")
+            and (not geo.straddles(ph, j) or _tight_straddle(ph, j)))
+
+
+TIGHT_M = 0.07  # m: a lidless container wider than this is taken by its rim, not straddled
+
+
+def _tight_straddle(ph, j: int) -> bool:
+    """The open fingers (7.7 cm apart) pass a 7.4 cm bowl with 1.5 mm a side: a few mm off its centre a
+    finger lands on the rim or inside, tips the bowl (fill: not_upright) or, lowered onto its inner
+    curve, presses it with 42 N (crushed); so such a bowl is taken by its rim like the wider ones."""
+    return min(ph.scene.objects[j].bbox[:2]) > TIGHT_M
 
 
 def lower_at_rim(rig, j: int, avoid) -> dict:
@@ -349,7 +360,11 @@ def lower_held(rig, j: int) -> float:
         hits = hits + 1 if abs(f - prev) > 1.5 or (hits and abs(f - f0) > 3.0) else 0
         prev = f
         if hits >= 2:
-            break  # the held object rests on something: stop here
+            # the held object (or the fingers) rests on something: hold where the hand is; the
+            # target 2 steps lower pressed the servos 2 cm into the support (300 N on a glass's rim)
+            q = ph.tcp_pos()
+            rig.go([p[0], p[1], q[2] + 0.002], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
+            break
     rig.tick(5, rig.allowed(j))
     check_held(rig, "lowering")
     return float(ph.obj_pos(rig.held)[2])

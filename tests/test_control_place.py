@@ -1,0 +1,99 @@
+"""Placing held parts into containers, and grips that keep glass and ceramic whole.
+
+Each test runs the planner's plan (or a plain token sequence) on the twin and reads the
+outcome from the simulated state:
+- a part released from travel height over an open container lands inside it (the hand
+  aims the part's own centre over the opening and lets go just above the rim), and the
+  hand is back at travel height afterwards, as the engine's state says;
+- a 7.4 cm bowl in the 7.7 cm open fingers is taken by its rim, lifts whole and stays
+  upright when the hand only comes down beside it;
+- the crush detector still fires: a hard grip on a glass breaks it.
+"""
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from engine import planner  # noqa: E402
+from engine.scene import from_record  # noqa: E402
+from engine.world import World  # noqa: E402
+from test_control_grasp import scene  # noqa: E402
+from v2a_sim.control import facts  # noqa: E402
+from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.rollout import rollout  # noqa: E402
+
+
+def _scene(*placed, want=None):
+    """scene(*placed) for the first seed whose objects have the wanted (index, material, size)."""
+    for seed in range(200):
+        rec = scene(*placed, seed=seed)
+        if all(rec["objects"][i]["material"] == m and rec["objects"][i]["size"] == s for i, m, s in want or ()):
+            return rec
+    raise AssertionError(f"no seed gives {want}")
+
+
+def _run(rec, task, targets, plan=None):
+    w = World(from_record(rec))
+    plan = plan or planner.solve(w, task, targets, {}).plan
+    assert plan, f"the planner has no plan for {task} {targets}"
+    ph = new(rec)
+    return ph, rollout(ph, task, targets, {}, plan, world=w)
+
+
+@pytest.mark.slow
+def test_a_small_glass_dropped_into_a_tall_glass_lands_inside():
+    """A 2.9 cm plastic glass let go over a 4.2 cm opening 12 cm up: the grasp holds it up to
+    1 cm off the tcp and the opening fingers push it, so dropped as it hung it missed."""
+    rec = _scene(("glass3", 0.40, -0.12, 0.0, "small"), ("glass2", 0.34, 0.10, 0.0),
+                 want=[(0, "plastic", "small")])
+    plan = ["move::0", "move::down", "grasp::hard", "move::up", "move::1", "release"]
+    ph, out = _run(rec, "put_in", [0, 1], plan)
+    assert out["symbolic"]["success"]
+    assert out["physical"]["success"], out["physical"]
+    assert ph.obj_up(0) > 0.9 and ph.obj_up(1) > 0.9
+    assert ph.tcp_pos()[2] > 0.25  # the hand is back up: the engine's arm never went down
+
+
+@pytest.mark.slow
+def test_thin_scissors_dropped_into_an_open_box_stay_on_its_floor():
+    """Let go from travel height, 4 mm scissors met the box's floor at 2.1 m/s (4 mm per 2 ms
+    step) and went through it; let go 3 cm above the rim they rest inside."""
+    rec = scene(("food_box1", 0.55, -0.10, 0.0), ("scissors1", 0.50, 0.10, 0.3))
+    ph, out = _run(rec, "put_in", [1, 0])
+    assert out["physical"]["success"], (out["physical"], out["plan"])
+    assert "open" in out["plan"]
+    assert ph.obj_pos(1)[2] > ph.obj_pos(0)[2] + 0.002  # on the floor, not under the box
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["pick_up", "fill"])
+def test_the_small_bowl_is_taken_by_its_rim_and_stays_whole(task):
+    """The 7.4 cm bowl2 between 7.7 cm open fingers: straddled, a finger a few mm off landed on
+    its rim, tipped it (fill: not_upright) or closed on its inner curve (crushed)."""
+    rec = _scene(("bowl2", 0.62, 0.28, 0.4, "small"), want=[(0, "ceramic", "small")])
+    ph, out = _run(rec, task, [0])
+    down = next(s for s in out["steps"] if s["token"] == "move::down")
+    assert down.get("rim") is True, down
+    assert out["physical"]["success"], out["physical"]
+    assert ph.obj_up(0) > 0.9
+    assert not any(e[0] == "shattered" for e in out["facts"]["events"])
+
+
+@pytest.mark.slow
+def test_a_hard_grip_still_breaks_a_glass():
+    """The crush reading is the fingers' net press: a 70 N hard grip on a glass still breaks it."""
+    rec = scene(("glass1", 0.5, 0.0, 0.0))
+    ph, out = _run(rec, "pick_up", [0], ["move::0", "move::down", "grasp::hard"])
+    assert out["physical"]["error"] == "crushed", out["physical"]
+    assert not out["symbolic"]["success"]  # the engine wants grasp::soft for glass
+
+
+def test_facts_inside_needs_the_part_within_the_cavity():
+    """facts.inside is not loosened: a part beside the container is not inside it."""
+    rec = scene(("glass2", 0.40, 0.10, 0.0), ("glass3", 0.40, 0.20, 0.0))
+    ph = new(rec)
+    from v2a_sim.control.rig import Rig
+    rig = Rig(ph, None)
+    rig.tick(10, watch=False)
+    assert not facts.inside(rig, 1, 0)
