@@ -97,3 +97,22 @@ def test_facts_inside_needs_the_part_within_the_cavity():
     rig = Rig(ph, None)
     rig.tick(10, watch=False)
     assert not facts.inside(rig, 1, 0)
+
+
+@pytest.mark.slow
+def test_a_held_descent_stops_without_pressing_the_support():
+    """The fingers closed on a small glass meet a tall glass's rim before the part reaches its
+    floor: the guarded descent stops there and holds, it does not keep pushing (the target left
+    two 1 cm steps lower pressed about 250 N on the rim and slid the hand 2 cm aside)."""
+    import numpy as np
+    from engine.checker import parse_tokens
+    from v2a_sim.control.rollout import execute
+    rec = _scene(("glass3", 0.40, -0.12, 0.0, "small"), ("glass2", 0.34, 0.10, 0.0),
+                 want=[(0, "plastic", "small")])
+    toks = ["move::0", "move::down", "grasp::hard", "move::up", "move::1", "move::down"]
+    ph = new(rec)
+    rig, steps, fail, _ = execute(ph, parse_tokens(toks, ph.n), toks)
+    assert fail is None, steps
+    assert abs((ph.wrist_force() - rig.tare)[2]) < 20.0
+    assert np.linalg.norm(ph.tcp_pos()[:2] - ph.obj_pos(1)[:2]) < 0.015
+    assert ph.obj_up(1) > 0.99
