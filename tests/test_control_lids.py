@@ -93,3 +93,42 @@ def test_lid_parts_touch_only_the_arm_and_stop_past_vertical():
     hinge = m.joint("obj0_lid_hinge")
     assert hinge.range[1] == pytest.approx(objects.LID_OPEN_RAD) and math.pi / 2 < hinge.range[1] < 2.1
     assert hinge.damping[0] > 0
+
+
+
+def _obj(key, size, material, x, y, qw, qz):
+    """A scene record as the medium dataset has it (its exact yaw quaternion)."""
+    variant = next(v for v in CAT.instances[key]["variants"] if v["size"] == size and v["material"] == material)
+    o = make_object(CAT, key, variant, random.Random(0), x, y, 2.0 * math.atan2(qz, qw))
+    o["orientation"] = [qw, 0.0, 0.0, qz]
+    return o
+
+
+# Layouts of medium test instructions whose ground-truth `open` touched a neighbour: the lever end
+# nearer the robot is blocked, so the far one is pressed, where the wrist (8.8 cm off the flange axis
+# towards the robot) met the 20 cm pot lid rising past 1.3 rad (it stalled; the pot turned under the
+# rod and the hand swept into the blender), and the 20 cm hand along the food box met the pot's lever.
+BLOCKED_NEAR_END = {
+    "pot1-far-end": ([("pot1", "medium-sized", "metal", 0.4383, 0.1463, -0.353336, 0.935496),
+                      ("pot1", "large", "metal", 0.4918, -0.0552, -0.53936, 0.842075),
+                      ("blender1", "large", "plastic", 0.5752, -0.2315, -0.866888, 0.498502)],
+                     "move::1 avoid::0 avoid::2 move::down open"),
+    "food_box1-beside-pot": ([("soda_can", "medium-sized", "metal", 0.5249, -0.2643, -0.508322, 0.861167),
+                              ("food_box1", "medium-sized", "plastic", 0.6132, 0.2008, 0.961233, 0.275736),
+                              ("pot1", "medium-sized", "metal", 0.4628, 0.0531, -0.47044, 0.882432),
+                              ("toaster1", "large", "metal", 0.4174, -0.1403, -0.476626, 0.879106)],
+                             "move::1 move::down open"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("name", sorted(BLOCKED_NEAR_END))
+def test_open_with_the_near_lever_end_blocked(name, mode):
+    """The press arc is checked with the lid turning (the arm must stay off it, not only off the other
+    objects), and the hand may lean 0.35 rad about its fingers to keep the wrist beside the lid."""
+    objs, plan = BLOCKED_NEAR_END[name]
+    ph = new({"objects": [_obj(*o) for o in objs]}, mode)
+    v, steps, _ = physical(ph, plan, "open", [1], {})
+    assert v.success, (v, steps[-1])
+    assert ph.lid_angle(1) > lids.OPEN_RAD

@@ -59,6 +59,8 @@ MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 # once the lid has been OVER_RAD past the vertical and the object slides SLIDE_M or the lid turns
 # BACK_RAD back, the push stops there.
 OVER_RAD, SLIDE_M, BACK_RAD = 0.05, 0.003, 0.02
+TURN_RAD = math.pi / 6  # rad the hand may turn off the lid's axis over the lever tip (its 20 cm away from a neighbour)
+TILT_RAD = 0.35  # rad the hand may lean about its fingers when pressing a lever (the wrist out beside the lid)
 
 
 class Lid(NamedTuple):
@@ -172,7 +174,7 @@ def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float
     return ph.lid_angle(i)
 
 
-def _hover(rig, i: int, allowed, high: float, yaw: float) -> None:
+def _hover(rig, i: int, allowed, high: float, yaw: float, mat=None) -> None:
     """Up to ``high``, back over the object's centre at finger yaw ``yaw`` (the one move::down chose)
     with the fingers open, lowered to where move::down leaves an empty hand, or higher, so that the
     hand passes over a lid standing open at the hinge."""
@@ -183,7 +185,7 @@ def _hover(rig, i: int, allowed, high: float, yaw: float) -> None:
     if ph.lid_angle(i) > OPEN_RAD:
         z = max(z, lid.hinge[2] + lid.length + 0.01 - HAND_ABOVE_TCP)
     p = ph.tcp_pos()
-    mat = ik_mod.down_mat(rig.yaw)
+    mat = ik_mod.down_mat(rig.yaw) if mat is None else mat  # a tilted hand rises tilted, then turns upright
     if p[2] < high:
         rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
@@ -221,34 +223,77 @@ def _ey(lid: Lid) -> np.ndarray:
 
 
 def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:
-    """(lever end, finger yaw): the end with the most room whose path IK reaches at a yaw of the
-    two along the lid, else the other end, else the roomier one as it is."""
+    """(lever end, finger yaw, tilt): the end with the most room, then the other, at a yaw of the two
+    along the lid, whose press arc keeps the arm off the other objects and off the turning lid; then
+    the same with the hand tilted TILT_RAD either way about the fingers (the wrist, 8.8 cm off the
+    flange axis towards the robot, met a 20 cm lid at the far end of the hinge: tilted, it leans out
+    beside the lid); else the first end whose path IK reaches, else the roomier one as it is."""
     first = _lever_side(rig, i, lid)
-    paths = {}
+    th = rig.ph.lid_angle(i)
+    angles = [th, th, *np.arange(0.0, OPEN_GOAL, 0.15)[1:], OPEN_GOAL]
+    y0 = rig.ph.obj_yaw(i)
+    for tilt, turn in ((0.0, 0.0), (TILT_RAD, 0.0), (-TILT_RAD, 0.0), (0.0, TURN_RAD), (0.0, -TURN_RAD),
+                       (TILT_RAD, TURN_RAD), (TILT_RAD, -TURN_RAD), (-TILT_RAD, TURN_RAD), (-TILT_RAD, -TURN_RAD)):
+        for side in (first, -first):
+            for yaw in (y0 + turn, y0 + turn + math.pi):
+                mat = ik_mod.down_mat(yaw, tilt, "y")
+                over = rod_on_lever(lid, th, side, mat)
+                path = [[over[0], over[1], high], over + [0.0, 0.0, 0.01]] + \
+                    [rod_on_lever(lid, a, side, mat) for a in angles[2:]]
+                if _press_clear(rig, i, path, mat, angles, side):
+                    return side, yaw, tilt
     for side in (first, -first):
-        over = rod_on_lever(lid, rig.ph.lid_angle(i), side)
-        paths[side] = [[over[0], over[1], high], over + [0.0, 0.0, 0.01], rod_on_lever(lid, 0.9, side),
-                       rod_on_lever(lid, OPEN_GOAL, side)]
-    for side in (first, -first):  # kinematically clear of the other objects first (the lid's own motion aside)
-        arc = [rod_on_lever(lid, a, side) for a in np.arange(0.0, OPEN_GOAL, 0.15)[1:]] + paths[side][-1:]
-        for yaw in (rig.ph.obj_yaw(i), rig.ph.obj_yaw(i) + math.pi):
-            if _press_clear(rig, i, paths[side][:2] + arc, yaw):
-                return side, yaw
-    for side in (first, -first):
-        yaw = reachable_yaw(rig, rig.ph.obj_yaw(i), paths[side], strict=True)
+        over = rod_on_lever(lid, th, side)
+        path = [[over[0], over[1], high], over + [0.0, 0.0, 0.01], rod_on_lever(lid, 0.9, side),
+                rod_on_lever(lid, OPEN_GOAL, side)]
+        yaw = reachable_yaw(rig, rig.ph.obj_yaw(i), path, strict=True)
         if yaw is not None:
-            return side, yaw
-    return first, rig.ph.obj_yaw(i)
+            return side, yaw, 0.0
+    return first, rig.ph.obj_yaw(i), 0.0
 
 
-def _press_clear(rig, i: int, path, yaw: float) -> bool:
-    """The closed hand at finger yaw ``yaw`` reaches every point of ``path`` (from the current or
-    the rest posture) and, through them, touches nothing but object i and what stands in it."""
+def _press_clear(rig, i: int, path, mat, angles=None, side: float = 0.0) -> bool:
+    """The closed hand in orientation ``mat`` reaches every point of ``path`` (from the current or
+    the rest posture) and, through them, touches nothing but object i and what stands in it; with
+    the lid set to ``angles`` (one a point), none of its geoms but the pressed lever either (the
+    wrist met a 20 cm pot lid rising past 1.3 rad, which then stalled and fell back)."""
     from .moves import path_hits
-    mat = ik_mod.down_mat(yaw)
     if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in path):
         return False
-    return path_hits(rig, [(p, mat) for p in path], rig.allowed(i, *inside(rig.ph, i)), fingers=0.0) == set()
+    allowed = rig.allowed(i, *inside(rig.ph, i))
+    if path_hits(rig, [(p, mat) for p in path], allowed, fingers=0.0) != set():
+        return False
+    return angles is None or not _lid_hits(rig, i, path, mat, angles, side)
+
+
+def _lid_hits(rig, i: int, path, mat, angles, side: float) -> bool:
+    """Whether the arm, through ``path`` (IK from the current target, else the rest posture, as the
+    rig solves) with object i's lid turned to ``angles``, meets a lid geom other than the lever it
+    presses: a kinematic check on path_hits' scratch copy, joint paths sampled every 0.25 rad."""
+    import mujoco
+    from .moves import _POSE_DATA
+    ph = rig.ph
+    m, d = ph.model, _POSE_DATA[ph]
+    body = m.jnt_bodyid[m.joint(ph.twin.objects[i].lid_hinge).id]
+    lever = m.geom(f"{ph.twin.objects[i].body}_lid_lever_{'l' if side > 0 else 'r'}_collision").id
+    lid = set(np.nonzero(m.geom_bodyid == body)[0].tolist()) - {lever}
+    arm = ph.arm_geom
+    d.qpos[:] = ph.data.qpos
+    d.qpos[ph.finger_qadr] = 0.0
+    q, a0, qa = np.asarray(rig.q, float), ph.lid_angle(i), ph.lid_qadr[i]
+    for p, a in zip(path, angles):
+        r = rig.ik.solve(p, mat, q)
+        r = r if r.ok else rig.ik.solve(p, mat, ik_mod.REST)
+        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
+        for t in np.arange(1, n + 1) / n:
+            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
+            d.qpos[qa] = a0 + (a - a0) * t
+            mujoco.mj_fwdPosition(m, d)
+            for g1, g2 in d.contact.geom[:d.ncon].tolist():
+                if (g1 in lid and arm[g2]) or (g2 in lid and arm[g1]):
+                    return True
+        q, a0 = np.asarray(r.q, float), a
+    return False
 
 
 def _lever_side(rig, i: int, lid: Lid) -> float:
@@ -266,11 +311,13 @@ def _lever_side(rig, i: int, lid: Lid) -> float:
     return max((1.0, -1.0), key=room)
 
 
-def rod_on_lever(lid: Lid, theta: float, side: float) -> np.ndarray:
-    """tcp pressing the lever tip with the closed fingers' bottom face (their long side along the lid)."""
+def rod_on_lever(lid: Lid, theta: float, side: float, mat=None) -> np.ndarray:
+    """tcp pressing the lever tip with the closed fingers' bottom face (their long side along the lid;
+    ``mat``: the hand's orientation, when tilted about the fingers the tips stand off the tcp sideways)."""
     tip = lever_tip(lid, theta, side)
     overlap = min(LEVER_OVERLAP, 0.3 * lid.lever_len)  # the fingertips stay behind the hinge
-    return tip + (ROD_LONG - overlap) * -lid.ex + np.array([0.0, 0.0, TIP_BELOW_TCP])
+    below = np.array([0.0, 0.0, TIP_BELOW_TCP]) if mat is None else -TIP_BELOW_TCP * np.asarray(mat)[:, 2]
+    return tip + (ROD_LONG - overlap) * -lid.ex + below
 
 
 def push_open(rig, i: int) -> float:
@@ -279,18 +326,19 @@ def push_open(rig, i: int) -> float:
     yaw0 = rig.yaw
     lid = lid_of(ph, i)
     high = lid.hinge[2] + lid.lever_len + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
-    side, yaw = _lever_and_yaw(rig, i, lid, high)
-    over = rod_on_lever(lid, ph.lid_angle(i), side)
+    side, yaw, tilt = _lever_and_yaw(rig, i, lid, high)
+    th0 = ph.lid_angle(i)
     allowed, _ = _setup(rig, i, high, yaw)
-    mat = ik_mod.down_mat(rig.yaw)
+    mat = ik_mod.down_mat(rig.yaw, tilt, "y")
+    over = rod_on_lever(lid, th0, side, mat)
     rig.go([over[0], over[1], high], mat, allowed=allowed)
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
-    th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side) - [0.0, 0.0, DEPTH],
+    th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side, mat) - [0.0, 0.0, DEPTH],
                  mat, allowed, LAG)
     rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
     rig.line(p + [0.0, 0.0, 0.03], speed=0.2, allowed=allowed, step=0.03, mat=mat)  # off the lever
-    _hover(rig, i, allowed, over_lid(lid), yaw0)
+    _hover(rig, i, allowed, over_lid(lid), yaw0, mat)
     return th
 
 
