@@ -6,11 +6,12 @@ number of rollouts, the median wall time of a ground-truth rollout, and each tar
 whether it is met (GT agreement >= 0.97, corrupted >= 0.95, median GT rollout <= 0.5 s, at
 least 500 instructions). There is no baseline to take a ratio against: the engine is the reference.
 
-    python benchmarks/agreement.py --data DIR [--split test] [--limit 600] [--workers 2] [--out REPORT]
+    python benchmarks/agreement.py --data DIR [--split test] [--skip K] [--limit 600] [--workers 2] [--out REPORT]
 
 ``--out`` also writes REPORT.json / REPORT.md as ``v2a compare --out`` does. A paper-preset
 dataset (``v2a generate --preset paper``) has enough valid test instructions; the medium
-preset's test split has 475.
+preset's test split has 475, and they are the paper preset's first 475 (its first 100 test
+scenes are the medium preset's): ``--skip 475`` measures on scenes the medium split never shows.
 """
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ def main() -> None:
     ap.add_argument("--data", required=True)
     ap.add_argument("--split", default="test")
     ap.add_argument("--limit", type=int, default=600)
+    ap.add_argument("--skip", type=int, default=0, help="skip the first K valid instructions (those tuned on)")
     ap.add_argument("--corrupt", type=int, default=1)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out")
@@ -36,7 +38,7 @@ def main() -> None:
     from engine.errors import V2AError
     from v2a_sim.control.compare import markdown, report, sweep
     try:
-        results, skipped = sweep(a.data, a.split, a.limit, a.corrupt, a.workers, progress=True)
+        results, skipped = sweep(a.data, a.split, a.limit, a.corrupt, a.workers, progress=True, skip=a.skip)
     except (V2AError, OSError) as exc:
         print(f"agreement: error: {exc}", file=sys.stderr)
         sys.exit(2)

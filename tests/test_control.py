@@ -151,6 +151,17 @@ def test_cli_compare_on_a_tiny_split(tmp_path):
     assert bad.returncode == 2
 
 
+def test_compare_skip_and_limit_pick_valid_instructions_in_order():
+    from v2a_sim.control.compare import jobs
+    insts = [{"id": f"t{k}", "scene_index": 0, "task": "pick_up", "targets": [0], "valid": k % 3 != 1,
+              "gt_plan": ["move::0", "move::down", "grasp::hard", "move::up"] if k % 3 != 1 else ["INVALID"]}
+             for k in range(9)]
+    valid = [q["id"] for q in insts if q["valid"]]
+    got = [j["id"] for j in jobs([{}], insts, 2, 0, skip=3)]
+    assert got == valid[3:5]
+    assert [j["id"] for j in jobs([{}], insts, None, 0, skip=len(valid))] == []
+
+
 def test_cli_rollout_on_a_muble_scene_file(tmp_path):
     from test_engine_cli import MUBLE
     f = tmp_path / "muble.json"

@@ -9,6 +9,8 @@ def register(sub) -> None:
     p.add_argument("--data", required=True, metavar="DIR", help="a dataset written by v2a generate")
     p.add_argument("--split", required=True, metavar="S", help="train, val, test or benchmark")
     p.add_argument("--limit", type=int, metavar="N", help="first N valid instructions (default all)")
+    p.add_argument("--skip", type=int, default=0, metavar="K",
+                   help="skip the first K valid instructions (e.g. those a controller was tuned on; default 0)")
     p.add_argument("--corrupt", type=int, default=1, metavar="K", help="corrupted plans per instruction (default 1)")
     p.add_argument("--workers", type=int, default=1, metavar="W", help="worker processes (default 1)")
     p.add_argument("--out", metavar="REPORT", help="write REPORT.json and REPORT.md (REPORT without extension)")
@@ -20,7 +22,7 @@ def register(sub) -> None:
 
 def _check(args) -> None:
     from engine.errors import V2AError
-    for name in ("limit", "corrupt", "workers", "max_videos"):
+    for name in ("limit", "skip", "corrupt", "workers", "max_videos"):
         v = getattr(args, name)
         if v is not None and (v < 0 or (name == "workers" and v < 1)):
             raise V2AError(f"--{name.replace('_', '-')} must be {'at least 1' if name == 'workers' else '>= 0'}, got {v}")
@@ -64,7 +66,8 @@ def run(args) -> int:
 
     from v2a_sim.control.compare import markdown, report, sweep
     _check(args)
-    results, skipped = sweep(args.data, args.split, args.limit, args.corrupt, args.workers, not args.quiet)
+    results, skipped = sweep(args.data, args.split, args.limit, args.corrupt, args.workers, not args.quiet,
+                             skip=args.skip)
     rep = report(results, skipped)
     if args.videos:
         rep["videos"] = _videos(rep, args.data, args.split, args.videos, args.max_videos)

@@ -49,10 +49,11 @@ def corruptions(plan, key: str, k: int) -> list:
     return out
 
 
-def jobs(scenes, insts, limit: int | None, corrupt: int) -> list:
-    """(scene index, job dict) list: ground truth and corrupted plans of valid instructions."""
+def jobs(scenes, insts, limit: int | None, corrupt: int, skip: int = 0) -> list:
+    """(scene index, job dict) list: ground truth and corrupted plans of valid instructions
+    (after the first ``skip``, at most ``limit`` of them)."""
     out = []
-    valid = [q for q in insts if q.get("valid") and q.get("gt_plan") != ["INVALID"]]
+    valid = [q for q in insts if q.get("valid") and q.get("gt_plan") != ["INVALID"]][skip:]
     for q in valid[:limit] if limit else valid:
         base = {"id": q["id"], "task": q["task"], "targets": q["targets"], "params": q.get("params") or {},
                 "scene_index": q["scene_index"]}
@@ -84,10 +85,11 @@ def run_job(args) -> dict:
             "wall_s": r["wall_s"], "sim_s": r["sim_s"], "steps": r["steps"]}
 
 
-def sweep(data, split: str, limit=None, corrupt: int = 1, workers: int = 1, progress: bool = True) -> tuple:
+def sweep(data, split: str, limit=None, corrupt: int = 1, workers: int = 1, progress: bool = True,
+          skip: int = 0) -> tuple:
     """(results sorted by (id, kind), number of skipped invalid instructions)."""
     scenes, insts = load_split(data, split)
-    js = jobs(scenes, insts, limit, corrupt)
+    js = jobs(scenes, insts, limit, corrupt, skip)
     js.sort(key=lambda j: (j["scene_index"], j["id"], j["kind"] != "gt", j.get("corruption", "")))
     work = [(scenes[j["scene_index"]], j) for j in js]
     from tqdm import tqdm
