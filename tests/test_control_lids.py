@@ -118,15 +118,36 @@ BLOCKED_NEAR_END = {
                               ("pot1", "medium-sized", "metal", 0.4628, 0.0531, -0.47044, 0.882432),
                               ("toaster1", "large", "metal", 0.4174, -0.1403, -0.476626, 0.879106)],
                              "move::1 move::down open"),
+    # the lever end near the robot out of reach; at the far one the 20 cm hand along the pot met the
+    # toaster's top edge 10 cm behind the rod: pitched 0.15 rad along its fingers that end rises over it
+    "pot1-beside-toaster": ([("glass3", "small", "plastic", 0.5736, -0.1749, -0.998877, 0.047377),
+                             ("pot1", "medium-sized", "metal", 0.3249, -0.0366, -0.762142, 0.64741),
+                             ("mug1", "medium-sized", "ceramic", 0.3205, -0.3165, -0.005792, 0.999983),
+                             ("pot1", "large", "metal", 0.544, 0.0316, 0.663288, 0.748364),
+                             ("toaster1", "large", "metal", 0.331, 0.225, -0.686886, 0.726765),
+                             ("wine_glass1", "medium-sized", "glass", 0.5354, 0.3236, -0.601953, 0.798532)],
+                            "move::1 move::down open"),
 }
 
 
+# With procedural meshes the pitched pose that checks clear of the toaster still meets its top edge
+# (the hand's underside at the box's 11.2 cm top) while pressing: a known failure.
+PROCEDURAL_TOUCHES = {"pot1-beside-toaster"}
+
+
+def _blocked_cases():
+    for name in sorted(BLOCKED_NEAR_END):
+        for mode in MODES:
+            marks = [pytest.mark.xfail(strict=True, reason="the procedural toaster's top edge is met")] \
+                if mode == "procedural" and name in PROCEDURAL_TOUCHES else []
+            yield pytest.param(name, mode, marks=marks, id=f"{name}-{mode}")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("mode", MODES)
-@pytest.mark.parametrize("name", sorted(BLOCKED_NEAR_END))
+@pytest.mark.parametrize("name,mode", list(_blocked_cases()))
 def test_open_with_the_near_lever_end_blocked(name, mode):
     """The press arc is checked with the lid turning (the arm must stay off it, not only off the other
-    objects), and the hand may lean 0.35 rad about its fingers to keep the wrist beside the lid."""
+    objects), and the hand may lean about its fingers (the wrist beside the lid) or pitch along them."""
     objs, plan = BLOCKED_NEAR_END[name]
     ph = new({"objects": [_obj(*o) for o in objs]}, mode)
     v, steps, _ = physical(ph, plan, "open", [1], {})

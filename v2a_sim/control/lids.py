@@ -61,6 +61,12 @@ MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 OVER_RAD, SLIDE_M, BACK_RAD = 0.05, 0.003, 0.02
 TURN_RAD = math.pi / 6  # rad the hand may turn off the lid's axis over the lever tip (its 20 cm away from a neighbour)
 TILT_RAD = 0.35  # rad the hand may lean about its fingers when pressing a lever (the wrist out beside the lid)
+# (lean, axis, turn) of the hand pressing a lever, in the order tried: upright; leaning about the fingers
+# (the wrist out beside a tall lid); pitched along them (one end of the 20 cm hand up over a neighbour's
+# top edge); turned over the lever tip; both
+LEAN_CANDIDATES = ((0.0, "y", 0.0), (TILT_RAD, "y", 0.0), (-TILT_RAD, "y", 0.0),
+                   *((p, "x", 0.0) for p in (0.15, -0.15, 0.3, -0.3, 0.45, -0.45)),
+                   *((t, "y", u) for u in (TURN_RAD, -TURN_RAD) for t in (0.0, TILT_RAD, -TILT_RAD)))
 
 
 class Lid(NamedTuple):
@@ -223,33 +229,32 @@ def _ey(lid: Lid) -> np.ndarray:
 
 
 def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:
-    """(lever end, finger yaw, tilt): the end with the most room, then the other, at a yaw of the two
-    along the lid, whose press arc keeps the arm off the other objects and off the turning lid; then
-    the same with the hand tilted TILT_RAD either way about the fingers (the wrist, 8.8 cm off the
-    flange axis towards the robot, met a 20 cm lid at the far end of the hinge: tilted, it leans out
-    beside the lid); else the first end whose path IK reaches, else the roomier one as it is."""
+    """(lever end, finger yaw, (lean, axis)): the end with the most room, then the other, at a yaw of
+    the two along the lid, whose press arc keeps the arm off the other objects and off the turning
+    lid, for each hand lean of LEAN_CANDIDATES in turn (the wrist, 8.8 cm off the flange axis towards
+    the robot, met a 20 cm lid at the far end of the hinge: leaning about the fingers it stays beside
+    the lid); else the first end whose path IK reaches, upright, else the roomier one as it is."""
     first = _lever_side(rig, i, lid)
     th = rig.ph.lid_angle(i)
     angles = [th, th, *np.arange(0.0, OPEN_GOAL, 0.15)[1:], OPEN_GOAL]
     y0 = rig.ph.obj_yaw(i)
-    for tilt, turn in ((0.0, 0.0), (TILT_RAD, 0.0), (-TILT_RAD, 0.0), (0.0, TURN_RAD), (0.0, -TURN_RAD),
-                       (TILT_RAD, TURN_RAD), (TILT_RAD, -TURN_RAD), (-TILT_RAD, TURN_RAD), (-TILT_RAD, -TURN_RAD)):
+    for tilt, axis, turn in LEAN_CANDIDATES:
         for side in (first, -first):
             for yaw in (y0 + turn, y0 + turn + math.pi):
-                mat = ik_mod.down_mat(yaw, tilt, "y")
+                mat = ik_mod.down_mat(yaw, tilt, axis)
                 over = rod_on_lever(lid, th, side, mat)
                 path = [[over[0], over[1], high], over + [0.0, 0.0, 0.01]] + \
                     [rod_on_lever(lid, a, side, mat) for a in angles[2:]]
                 if _press_clear(rig, i, path, mat, angles, side):
-                    return side, yaw, tilt
+                    return side, yaw, (tilt, axis)
     for side in (first, -first):
         over = rod_on_lever(lid, th, side)
         path = [[over[0], over[1], high], over + [0.0, 0.0, 0.01], rod_on_lever(lid, 0.9, side),
                 rod_on_lever(lid, OPEN_GOAL, side)]
         yaw = reachable_yaw(rig, rig.ph.obj_yaw(i), path, strict=True)
         if yaw is not None:
-            return side, yaw, 0.0
-    return first, rig.ph.obj_yaw(i), 0.0
+            return side, yaw, (0.0, "y")
+    return first, rig.ph.obj_yaw(i), (0.0, "y")
 
 
 def _press_clear(rig, i: int, path, mat, angles=None, side: float = 0.0) -> bool:
@@ -326,10 +331,10 @@ def push_open(rig, i: int) -> float:
     yaw0 = rig.yaw
     lid = lid_of(ph, i)
     high = lid.hinge[2] + lid.lever_len + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
-    side, yaw, tilt = _lever_and_yaw(rig, i, lid, high)
+    side, yaw, (tilt, axis) = _lever_and_yaw(rig, i, lid, high)
     th0 = ph.lid_angle(i)
     allowed, _ = _setup(rig, i, high, yaw)
-    mat = ik_mod.down_mat(rig.yaw, tilt, "y")
+    mat = ik_mod.down_mat(rig.yaw, tilt, axis)
     over = rod_on_lever(lid, th0, side, mat)
     rig.go([over[0], over[1], high], mat, allowed=allowed)
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
