@@ -31,7 +31,10 @@ def inside(rig, i: int, j: int) -> bool:
         return False
     c, r, floor, rim = geo.cavity(ph, j)
     p = ph.obj_pos(i)
-    return bool(np.linalg.norm(p[:2] - c) <= max(r, 0.01) + 0.01 and p[2] < rim and p[2] > ph.obj_pos(j)[2] - 0.005)
+    # off the table too: a 4 mm part that went through a box's floor lies under it, its pose
+    # within 5 mm of the box's (raised 2.6 mm on it)
+    return bool(np.linalg.norm(p[:2] - c) <= max(r, 0.01) + 0.01 and p[2] < rim
+                and p[2] > ph.obj_pos(j)[2] - 0.005 and -2 not in ph.object_touches(i))
 
 
 def on_top(rig, i: int, j: int) -> bool:
