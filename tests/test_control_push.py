@@ -13,13 +13,18 @@ import random
 import numpy as np
 import pytest
 
+from v2a_sim.sim import meshes
 from v2a_sim.sim.sampler import variant_object
 
+# glass3's narrow foot is in the pack's mesh (a procedural glass is a straight cylinder)
+pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None, reason="needs the SHOP-VRB pack's meshes")
+
 DIRS = ("left", "right", "front", "behind")
-# one of each shape the catalogue has: tall and narrow (can, glass, thermos, wine glass), a bowl,
-# a mug, boxes (toaster, food box), a tall heavy appliance, thin flat parts (spoon, scissors)
+# one of each shape the catalogue has: tall and narrow (can, glass, thermos, wine glass), a glass
+# flaring out from a narrow foot (glass3), a bowl, a mug, boxes (toaster, food box), a tall heavy
+# appliance, thin flat parts (spoon, scissors, knife)
 KEYS = ("soda_can", "glass2", "thermos1", "wine_glass1", "bowl2", "mug2", "toaster1", "food_box1",
-        "coffee_maker1", "spoon1", "scissors1")
+        "coffee_maker1", "spoon1", "scissors1", "knife1")
 
 
 def _scene(key: str, yaw: float, seed: int = 0) -> dict:
@@ -44,6 +49,26 @@ def test_push_each_direction_on_a_free_table(key):
             bad.append((d, out["physical"]["error"], step.get("moved_m"), out["physical"]["message"][:80]))
         assert out["symbolic"]["success"], out["symbolic"]
     assert not bad, bad
+
+
+_TIPS = pytest.mark.xfail(strict=True, reason="still tips, pitched 30 deg within the foot's tip rule (at 2.65-3.5 cm)")
+_TIPS_LOW = pytest.mark.xfail(strict=True, reason="the plastic one (mu 0.5) still tips, pitched 30 deg at 1.65 cm")
+
+
+@pack_meshes
+@pytest.mark.slow
+@pytest.mark.parametrize("seed,d", [(s, d) for s in (1, 2) for d in ("left", "front", "behind")]
+                         + [pytest.param(s, "right", marks=_TIPS) for s in (1, 2)]
+                         + [pytest.param(0, d, marks=_TIPS_LOW) for d in ("left", "behind")])
+def test_push_a_glass_on_a_narrow_foot(seed, d):
+    """glass3 flares out from a foot half as wide as its rim (seeds 1, 2: the 5.3 and 7.1 cm glass
+    ones; 0: the 5.3 cm plastic one): a push slides it upright (before the foot lever, 7 of 8
+    free-table pushes of the template glass3 tipped it). The known failures are strict xfails."""
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    ph = new(_scene("glass3", 0.3, seed=seed))
+    out = rollout(ph, "push_dir", [0], {"direction": d}, ["move::0", "move::down", f"move::{d}"])
+    assert out["physical"]["success"] and ph.obj_up(0) > 0.95, (out["physical"], ph.obj_up(0))
 
 
 @pytest.mark.slow
@@ -73,6 +98,28 @@ def test_tip_rule_and_contact_height():
     tilts = push._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.75 * 0.022 / 0.35)
     assert tilts and all(t != 0.0 for t in tilts)
     assert push._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.001) == []
+
+
+@pack_meshes
+def test_tip_lever_is_the_foot_of_a_slender_glass():
+    """A glass flaring out from a narrow foot (glass3) tips about its foot's edge, about half its
+    rim's reach, so its tip height is well below the bounding box's; a mug (not slender) keeps the
+    bounding box's reach; thin parts are pushed with the pads below a 2 mm blade."""
+    from v2a_sim.control import geometry as geo
+    from v2a_sim.control import push
+    from v2a_sim.control.physics import new
+    u = np.array([1.0, 0.0])
+    ph = new(_scene("glass3", 0.0))
+    box = geo._radius_towards(ph, 0, ph.obj_pos(0)[:2] + u)
+    assert push.slender(ph, 0) and push.base_lever(ph, 0, u) < 0.65 * box
+    assert push.tip_height(ph, 0, u) < 0.65 * box / ph.scene.objects[0].aff.roughness
+    assert push.Z_LOW_TILT in push._heights(ph, 0)
+    ph = new(_scene("mug2", 0.0))
+    assert not push.slender(ph, 0)
+    box = geo._radius_towards(ph, 0, ph.obj_pos(0)[:2] + u)
+    assert push.tip_height(ph, 0, u) == pytest.approx(box / ph.scene.objects[0].aff.roughness)
+    ph = new(_scene("scissors1", 0.0))
+    assert push._heights(ph, 0) == [push.Z_THIN] and push.Z_THIN - push.TIP_DZ < 0.001
 
 
 class _Fake:

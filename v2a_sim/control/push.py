@@ -22,6 +22,10 @@ TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch th
 TIP_RATIO = 1.5  # ... when they are also this many times taller than wide (a toaster is not)
 TILTS = (PUSH_TILT, math.radians(20))  # 20 degrees still puts the hand body 4 mm behind the fingertips
 DROPS = (0.0, 0.03, 0.06)  # come down this much farther back (a lid's thumb lever, an overhanging top)
+Z_LOW = 0.0105  # the lowest push height (tcp): the fingertips 1.5 mm above the table
+Z_LOW_TILT = 0.0165  # ... with the hand pitched, whose pads' edges dip 4.5 mm lower (at 1.3 cm they
+# scraped the table and wedged under a mug's foot, tipping it)
+THIN_M, Z_THIN = 0.005, 0.0097  # parts thinner than this are pushed with the pads 0.7 mm above the table
 BODY_DZ, TIP_DZ = 0.045, 0.009  # the hand body starts this far above the tcp; the fingertips end below it
 TIP_SAFETY = 0.75  # push no higher than this share of the height at which the object would tip
 SPEED_IN, SPEED_PUSH = 0.15, 0.08  # m/s: to just short of the face, then in contact
@@ -30,6 +34,7 @@ LOOK = 0.04  # steer at the push line this far ahead of the object
 YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as any: nearest to across first
 TURN_MAX = math.radians(15)  # the hand turns at most this much off its checked yaw while steering
 STROKE_MAX = PUSH_GAP + STEP + 0.05  # the hand goes at most this far past the start
+STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
 
 
 class Pose(NamedTuple):
@@ -72,10 +77,33 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
 
 def tip_height(ph, i: int, u) -> float:
     """Contact height above which a push along u tips object i over its leading edge instead of
-    sliding it (the friction force mu m g times the height against m g times the half width)."""
+    sliding it (the friction force mu m g times the height against m g times the lever): for a tall
+    narrow part (``slender``) the lever is the centre of mass's distance to the leading edge of the
+    foot it stands on (a glass flaring out from a foot half as wide tipped where its bounding box
+    said it would slide), else the bounding box's reach (a mug whose foot sits off its centre
+    slides upright at 3.5 cm, and low pitched pushes, all its foot would allow, tipped it)."""
+    c = ph.obj_pos(i)[:2]
+    r = base_lever(ph, i, u) if slender(ph, i) else geo._radius_towards(ph, i, c + u)
+    return r / max(float(ph.scene.objects[i].aff.roughness), 0.05)
+
+
+def slender(ph, i: int) -> bool:
+    """Taller than TIP_RATIO times its narrow width (a glass, a can, a thermos; not a mug)."""
+    return ph.height[i] >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2])
+
+
+def base_lever(ph, i: int, u) -> float:
+    """How far the leading edge of object i's standing base (its collision points within 3 mm of
+    its bottom) lies ahead of its centre of mass along u: a glass that flares out stands on a foot
+    half as wide as its rim (glass3: 3.4 of 6.5 cm); at most the bounding box's reach."""
     c = ph.obj_pos(i)[:2]
     r = geo._radius_towards(ph, i, c + u)
-    return r / max(float(ph.scene.objects[i].aff.roughness), 0.05)
+    p = geo.body_points(ph, i)
+    if len(p) == 0:
+        return r
+    foot = p[p[:, 2] <= p[:, 2].min() + 0.003][:, :2]
+    com = ph.data.xipos[ph.body_of[i]][:2]
+    return float(min(r, max(0.0, float(np.max((foot - com) @ u)))))
 
 
 def contact_height(h: float, z: float, tilt: float) -> float:
@@ -109,21 +137,29 @@ def _tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
     tall = h >= TALL_M and h >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2])
     tilted = [math.copysign(t, sign) for t in TILTS] if sign else []
     order = tilted + [0.0] if tall else [0.0] + tilted
-    return [t for t in order if contact_height(h, z, t) <= zmax]
+    return [t for t in order if contact_height(h, z, t) <= zmax and (z >= Z_LOW_TILT - 1e-9 or not t)]
 
 
 def _heights(ph, i: int) -> list:
-    """Push heights (tcp), low first: half the object's height (1.05-3.5 cm; thin parts: fingertips
-    just above the table), the height where the hand body passes over the object's top, and one
-    3 cm higher (the hand body over low neighbours)."""
+    """Push heights (tcp): half the object's height (1.05-3.5 cm; thin parts: fingertips just above
+    the table), the height where the hand body passes over the object's top, one 3 cm higher (the
+    hand body over low neighbours), and last, for slender parts, a pitched push 1.65 cm up (the
+    lowest contact: a glass on a narrow foot that the others would tip) and the fingertips just
+    above the table."""
     h = ph.height[i]
-    zp = max(0.0105, min(h / 2.0, 0.035))
+    if h < THIN_M:  # scissors, knives: 1.5 mm of clearance let the pads ride over a 2 mm blade
+        return [Z_THIN]
+    zp = max(Z_LOW, min(h / 2.0, 0.035))
     out = [zp]
     over = h - BODY_DZ + 0.006
     if zp + 0.005 < over < zp + 0.03:
         out.append(over)
     if h - 0.008 > zp + 0.01:
         out.append(min(h - 0.008, zp + 0.03))
+    if zp > Z_LOW_TILT + 0.005 and slender(ph, i):
+        out.append(Z_LOW_TILT)
+    if zp > Z_LOW + 0.005:
+        out.append(Z_LOW)
     return out
 
 
@@ -169,10 +205,12 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     yaws = [v for y in _push_yaws(ph, i, start, u, ride) for v in (near(y), near(y) + math.pi)]
     p0 = ph.tcp_pos()[:2]
     free = allowed - {i}
-    heights = [z for z in _heights(ph, i) if any(_tilts(ph, i, y, u, z, zmax) for y in yaws)] or [_heights(ph, i)[0]]
+    heights = [z for z in _heights(ph, i) if any(_tilts(ph, i, y, u, z, zmax) for y in yaws)]
+    tips = not heights  # every height tips it: the lowest, upright (the one nearest to sliding it)
+    heights = heights or [min(_heights(ph, i))]
     best, best_k = None, -2
     for z in heights:
-        stroke = [((*(start + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
+        stroke = [((*(start + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, STROKE_N)]
         for back in DROPS:
             drop = start - u * back
             over = [((*(p0 + (drop - p0) * t), zt), free) for t in (0.0, 0.5)]
@@ -181,7 +219,7 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
             fall[-1] = (fall[-1][0], allowed)  # at push height the hand may touch the object (a lid's lever)
             path = over + fall + ([((*(start - u * (back / 2)), z), free)] if back else []) + stroke
             for y in yaws:
-                for tilt in _tilts(ph, i, y, u, z, zmax) or ([0.0] if z == heights[0] else []):
+                for tilt in _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else []):
                     mat = ik_mod.down_mat(y, tilt, "y") if tilt else ik_mod.down_mat(y)
                     k = _first_hit(rig, [(p, mat, a) for p, a in path])
                     if k == len(path):
@@ -242,10 +280,8 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         a /= np.linalg.norm(a)
         hand = hand + a * SPEED_PUSH * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), STROKE_MAX) + n * float((hand - start) @ n)
-        p = (hand[0], hand[1], pose.z)
-        mat = _mat(_steer_yaw(pose.yaw, u, a), pose.tilt)
-        if _first_hit(rig, [(p, mat, allowed)]) != 1:  # the turned hand would meet a neighbour
-            mat = pose.mat
+        p, mat = _steer_pose(rig, hand, start, u, a, pose, allowed)
+        hand = np.asarray(p[:2])
         try:
             q = rig.solve(p, mat)
         except PhysFail:  # out of the arm's reach: the push ends here, judged by how far the object went
@@ -253,6 +289,20 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         _glide(rig, q, ticks, allowed)
     ph.set_arm_ctrl(rig.q)
     _check_blocked(ph, i, ride)
+
+
+def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
+    """The next stroke pose: the steered point with the hand turned to the aim, else with the
+    checked yaw, else back on the checked push line with the checked yaw (a hand steering aside
+    after a drifting box swept its end into a wine glass beside the line); each checked
+    kinematically against the neighbours first."""
+    line = start + u * float((hand - start) @ u)
+    cands = [((hand[0], hand[1], pose.z), _mat(_steer_yaw(pose.yaw, u, a), pose.tilt)),
+             ((hand[0], hand[1], pose.z), pose.mat), ((line[0], line[1], pose.z), pose.mat)]
+    for p, mat in cands:
+        if _first_hit(rig, [(p, mat, allowed)]) == 1:
+            return p, mat
+    return cands[-1]
 
 
 def _check_blocked(ph, i: int, ride) -> None:
