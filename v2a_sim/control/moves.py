@@ -25,6 +25,7 @@ WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
 HOVER = 0.015  # fingertips above an object's top when not straddling it
 CUP_DESCENT = 0.012  # m: how far below the hover pose the kinematic check follows the suction cup's descent
 HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
+LID_CLEAR_M = 0.03  # m: a held part's bottom over the top of a standing open lid while travelling
 RIM_DEPTH = 0.010  # m: tcp below a rim-gripped container's top (1.2 cm: the inner pad rode the procedural bowls' curving inner wall and crushed them; 0.8 cm: pack bowl1 slipped)
 
 
@@ -46,20 +47,50 @@ def check_held(rig, what: str) -> None:
         raise PhysFail("slip", f"object {lost} slipped out of the gripper during {what}")
 
 
-def rise(rig, allowed) -> None:
+def rise(rig, allowed, z: float | None = None) -> None:
     p = rig.ph.tcp_pos()
-    z = rig.travel_z()
+    z = rig.travel_z() if z is None else z
     if p[2] < z - 0.005:
         speed = 0.8 if rig.held < 0 else 0.3 if rig.rim else 0.45 if rig.grip == "attach" else 0.6
         rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
 
 
+def held_travel_z(rig) -> float:
+    """Travel height; a held part's bottom also passes LID_CLEAR_M over every standing open lid.
+
+    An open lid stands up to about its width over its object's top (a 20 cm pot's reaches 29 cm):
+    a soda can carried at the usual height met pot1's lid at the hinge side and knocked it shut
+    before the part could be put in (hide_in then failed already_closed at its close)."""
+    z = rig.travel_z()
+    if rig.held >= 0:
+        top = open_lid_top(rig.ph, rig.held)
+        if top > 0.0:
+            z = max(z, top + rig.hold_dz + LID_CLEAR_M)
+    return z
+
+
+def open_lid_top(ph, skip: int = -1) -> float:
+    """The highest point (world z) of any open lid's colliding geoms but object ``skip``'s; 0 if none."""
+    m, d, top = ph.model, ph.data, 0.0
+    for i, o in enumerate(ph.twin.objects):
+        if i == skip or not o.lid_hinge or ph.lid_angle(i) < 0.15:
+            continue
+        for g in np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(o.lid_hinge).id])[0]:
+            if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
+                continue  # visual only
+            r = d.geom_xmat[g].reshape(3, 3)
+            c = d.geom_xpos[g] + r @ m.geom_aabb[g, :3]
+            top = max(top, float(c[2] + np.abs(r[2]) @ m.geom_aabb[g, 3:]))
+    return top
+
+
 def travel(rig, xy, allowed) -> None:
-    rise(rig, allowed)
+    z = held_travel_z(rig)
+    rise(rig, allowed, z)
     # a held object swings on the pads' torsional friction: a rim grip travels gently, any other
     # at half the free speed (a smoothstep of 40 cm at 1.2 m/s peaks near 2 g, flinging tall glasses)
     speed = 1.2 if rig.held < 0 else 0.4 if rig.rim else HELD_SPEED
-    rig.go([xy[0], xy[1], rig.travel_z()], speed=speed, allowed=allowed, tol=0.008)
+    rig.go([xy[0], xy[1], z], speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
 

@@ -1,0 +1,44 @@
+"""Closing a lid over a part that was carried past the standing open lid.
+
+hide_in's plan opens a pot, carries a part over it, puts it in and closes the lid.
+The open lid of a 20 cm pot stands about 27 cm high at its hinge; a soda can carried
+at the usual travel height (its bottom 25 cm up) swept into it and knocked it shut
+before the can went in, so `close` then failed `already_closed` (paper preset test
+scene 120, hide_in soda_can into pot1).  The held part now passes 3 cm over every
+standing open lid.  The verdict is read from the simulated state (facts.done).
+"""
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from engine import planner  # noqa: E402
+from engine.scene import from_record  # noqa: E402
+from engine.world import World  # noqa: E402
+from v2a_sim.control.rollout import rollout  # noqa: E402
+
+POT = {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large",
+       "material": "metal", "colour": "metallic", "3d_coords": [0.4124, -0.1732, 0.0],
+       "orientation": [-0.61497, 0.0, 0.0, 0.788551], "bbox": [0.20418, 0.16488, 0.11076],
+       "scale_factor": 0.6, "weight_gt": 1100, "weight": "heavy", "movability": "portable",
+       "stackable": False, "stack_base": False, "pickupable": False}
+CAN = {"file": "soda_can", "name": "soda can", "category": "soda_can", "shape": "cylindrical",
+       "size": "medium-sized", "material": "metal", "colour": "brown", "3d_coords": [0.4849, 0.2809, 0.0],
+       "orientation": [0.484898, 0.0, 0.0, 0.874571], "bbox": [0.04752, 0.0474, 0.08298],
+       "scale_factor": 0.6, "weight_gt": 200, "weight": "light", "movability": "portable",
+       "stackable": True, "stack_base": False, "pickupable": True}
+
+
+@pytest.mark.slow
+def test_hide_in_pot_carries_the_part_over_the_open_lid():
+    rec = {"objects": [dict(POT), dict(CAN)]}
+    w = World(from_record(rec))
+    plan = planner.solve(w, "hide_in", [1, 0], {}).plan
+    assert plan and plan[-1] == "close", plan
+    out = rollout(rec, "hide_in", [1, 0], {}, plan)
+    p = out["physical"]
+    assert p["success"], p
+    assert out["facts"]["lids_rad"][0] < 0.15  # shut over the can
+    carry = [s for s in out["steps"] if s["token"] == "move::0"][-1]
+    assert carry["tcp"][2] > 0.32  # the carry passed above the standing lid, not at the 0.30 m travel height
