@@ -42,3 +42,40 @@ def test_hide_in_pot_carries_the_part_over_the_open_lid():
     assert out["facts"]["lids_rad"][0] < 0.15  # shut over the can
     carry = [s for s in out["steps"] if s["token"] == "move::0"][-1]
     assert carry["tcp"][2] > 0.32  # the carry passed above the standing lid, not at the 0.30 m travel height
+
+
+GLASS = {"file": "wine_glass2", "name": "wine glass", "category": "wine_glass", "shape": "irregularly shaped",
+         "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.577, -0.3126, 0.0],
+         "orientation": [0.643184, 0.0, 0.0, 0.765712], "bbox": [0.02892, 0.02892, 0.13002], "scale_factor": 0.6,
+         "weight_gt": 180, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
+         "pickupable": True}
+MUG = {"file": "mug2", "name": "mug", "category": "mug", "shape": "cylindrical", "size": "medium-sized",
+       "material": "ceramic", "colour": "black", "3d_coords": [0.4358, -0.2883, 0.0],
+       "orientation": [0.136377, 0.0, 0.0, 0.990657], "bbox": [0.08094, 0.05622, 0.07188], "scale_factor": 0.6,
+       "weight_gt": 160, "weight": "medium-weight", "movability": "portable", "stackable": True,
+       "stack_base": False, "pickupable": True}
+
+
+@pytest.mark.parametrize("inst", ["mug1", "mug2", "mug3", "pan1", "pan2"])
+def test_cavity_centre_is_over_the_floor(inst):
+    """geometry.cavity's centre lies over the cavity's floor, not on the wall or the handle: the pack's
+    mugs and pans have their handle at -x, the procedural ones at +x (with the procedural rule on pack
+    mug2 the centre fell on the wall top, 7.2 cm up, and a wine glass put in met the rim and fell out)."""
+    from test_control_grasp import scene
+    from v2a_sim.control import geometry as geo
+    from v2a_sim.control.physics import new
+    for yaw in (0.0, 2.87):
+        ph = new(scene((inst, 0.45, 0.0, yaw)))
+        c, r, floor, rim = geo.cavity(ph, 0)
+        for dx, dy in ((0, 0), (0.5 * r, 0), (-0.5 * r, 0), (0, 0.5 * r), (0, -0.5 * r)):
+            k, z = geo.ray_down(ph, (c[0] + dx, c[1] + dy), top=rim + 0.05)
+            assert k == 0 and z < floor + 0.5 * (rim - floor), (inst, yaw, dx, dy, z, floor, rim)
+
+
+@pytest.mark.slow
+def test_put_a_wine_glass_in_a_mug():
+    """paper preset test scene 119-ish (test-0001296): a 13 cm wine glass into mug2 stands on its floor."""
+    rec = {"objects": [dict(GLASS), dict(MUG)]}
+    plan = ["move::0", "move::down", "grasp::soft", "move::up", "move::1", "move::down", "release"]
+    out = rollout(rec, "put_in", [0, 1], {}, plan)
+    assert out["physical"]["success"], out["physical"]

@@ -107,7 +107,7 @@ def cavity(ph, j: int) -> tuple:
     o = ph.scene.objects[j]
     p = ph.obj_pos(j)
     a = o.aff
-    cx = getattr(objects_mod, "_cavity_x", lambda _o: 0.0)(o)
+    cx = objects_mod._cavity_x(o, ph.twin.objects[j].mesh_source)
     r = ph.obj_mat(j)
     centre = p[:2] + r[:2, 0] * cx
     floor = p[2] + max(o.bbox[2] - a.depth, 0.0)

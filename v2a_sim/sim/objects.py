@@ -73,9 +73,16 @@ def _set_mass(body, mass, ex, ey, ez, com_z):
     body.inertia = [max(v, 1e-8) for v in _inertia(mass, ex, ey, ez)]
 
 
-def _cavity_x(obj) -> float:
+def _cavity_x(obj, source: str = "procedural") -> float:
+    """x of a mug's or pan's cavity axis in its body frame (the handle's side is the other end).
+
+    The procedural mugs and pans have the handle at +x; every pack one (mug1-3, pan1-2) has it at -x
+    (pack mug2's cavity spans -1.1 .. +3.9 cm in x at scale 0.6), so there the cavity is at +x."""
     ex, ey, _ = obj.bbox
-    return -ex / 2 + min(ex, ey) / 2 if obj.category in ("mug", "pan") else 0.0
+    if obj.category not in ("mug", "pan"):
+        return 0.0
+    off = ex / 2 - min(ex, ey) / 2
+    return off if source == "pack" else -off
 
 
 def _geom(body, cls, **kw):
