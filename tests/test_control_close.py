@@ -74,7 +74,7 @@ def test_cavity_centre_is_over_the_floor(inst):
 
 @pytest.mark.slow
 def test_put_a_wine_glass_in_a_mug():
-    """paper preset test scene 119-ish (test-0001296): a 13 cm wine glass into mug2 stands on its floor."""
+    """The paper preset's test-0001296: a 13 cm wine glass put into pack mug2 stands on its floor."""
     rec = {"objects": [dict(GLASS), dict(MUG)]}
     plan = ["move::0", "move::down", "grasp::soft", "move::up", "move::1", "move::down", "release"]
     out = rollout(rec, "put_in", [0, 1], {}, plan)
