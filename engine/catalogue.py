@@ -52,6 +52,7 @@ class Catalogue:
     categories: dict
     rules: tuple
     instances: dict
+    version: int = 1  # the catalogue file's version: datasets record it (see dataset.pipeline.config)
 
     def instance(self, key: str) -> dict:
         try:
@@ -91,7 +92,7 @@ def load(path: str | None = None) -> Catalogue:
     except (OSError, ValueError) as exc:
         raise CatalogueError(f"cannot read catalogue {p}: {exc}") from None
     return Catalogue(doc["constants"], doc["palette"], doc["materials"], doc["categories"],
-                     tuple(doc["rules"]), doc["instances"])
+                     tuple(doc["rules"]), doc["instances"], int(doc.get("version", 1)))
 
 
 def derive(cat: Catalogue, *, category: str, shape: str, material: str, colour: str, extents,

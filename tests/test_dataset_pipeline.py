@@ -59,6 +59,24 @@ def test_unfinished_run_with_other_settings_is_refused(tmp_path):
         runner.generate(tmp_path, preset="tiny", seed=2, progress=False)
 
 
+def test_a_dataset_of_another_catalogue_version_is_not_taken_for_this_one(tiny_one, tmp_path):
+    """A catalogue change moves labels and scenes: a finished or unfinished run made with
+    another catalogue version is refused, never resumed or returned as if current."""
+    old = tmp_path / "old"
+    old.mkdir()
+    meta = json.loads((tiny_one / "dataset.json").read_text())
+    assert meta["catalogue"] == pipeline.config(11, "tiny")["catalogue"]
+    (old / "dataset.json").write_text(json.dumps({k: v for k, v in meta.items() if k != "catalogue"}))
+    with pytest.raises(Exception, match="catalogue version 1"):
+        runner.generate(old, preset="tiny", seed=11, progress=False)
+    part = tmp_path / "part"
+    runner.generate(part, preset="tiny", seed=11, progress=False, stop_after=1)
+    cfg = part / ".partial" / "config.json"
+    cfg.write_text(json.dumps({k: v for k, v in json.loads(cfg.read_text()).items() if k != "catalogue"}))
+    with pytest.raises(Exception, match="unfinished run"):
+        runner.generate(part, preset="tiny", seed=11, progress=False)
+
+
 def test_layout_gives_the_paper_counts():
     for split, total in pipeline.PRESETS["paper"].instructions.items():
         n, extra = pipeline.layout(total)

@@ -152,7 +152,10 @@ def run_job(args) -> tuple:
 
 
 def config(seed: int, preset: str) -> dict:
-    return {"version": VERSION, "seed": seed, "preset": preset}
+    """What makes a dataset this one: a dataset made with another catalogue version (other
+    affordances, so other labels and scenes) is never resumed or taken for it."""
+    from engine import catalogue
+    return {"version": VERSION, "seed": seed, "preset": preset, "catalogue": catalogue.load().version}
 
 
 def prepare(out: Path, seed: int, preset: str) -> Path | None:
@@ -164,7 +167,7 @@ def prepare(out: Path, seed: int, preset: str) -> Path | None:
         if {k: have.get(k) for k in want} == want:
             return None
         raise V2AError(f"{out} already holds a dataset (seed {have.get('seed')}, preset "
-                       f"{have.get('preset')}); choose another --out")
+                       f"{have.get('preset')}, catalogue version {have.get('catalogue', 1)}); choose another --out")
     partial = out / ".partial"
     partial.mkdir(parents=True, exist_ok=True)
     cfg = partial / "config.json"
