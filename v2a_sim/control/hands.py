@@ -301,8 +301,12 @@ def flip(rig, _=None) -> dict:
     # fast turns), the suction cup faster (a sealed part creeps on the lip the longer it hangs)
     for half in (tilts[:len(tilts) // 2], tilts[len(tilts) // 2:]):
         qs = [rig.q.copy()]
-        for tilt in half:  # the IK chain _reachable checked, each pose seeded by the last
-            qs.append(rig.ik.solve(p, ik_mod.down_mat(rig.yaw, sign * tilt, _flip_axis(rig)), qs[-1]).q)
+        for tilt in half:  # the IK chain, each pose seeded by the last (from where the hand is now)
+            r = rig.ik.solve(p, ik_mod.down_mat(rig.yaw, sign * tilt, _flip_axis(rig)), qs[-1])
+            if not r.ok:  # never send the servos a pose IK did not reach
+                raise PhysFail("unreachable", f"the flip's pose at {math.degrees(tilt):.0f} deg is out of reach "
+                               f"(residual {r.pos_err * 1000:.0f} mm)")
+            qs.append(r.q)
         for _ in _sweep(rig, qs, FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], rig.allowed()):
             least = min(least, ph.obj_up(i))
             if ph.obj_up(i) < 0.0:
