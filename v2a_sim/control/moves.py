@@ -264,17 +264,17 @@ def _minded(rig, j: int, avoid) -> tuple:
     return dont, (dont - {j} if j not in rig.allowed() else dont)
 
 
-def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, tries: int = 4):
+def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0):
     """Approach yaw for lowering at j along ``path`` (its first ``n_high`` points the descent from
     the hand's height to above the object): the first of the geometric candidates
     (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
     whose IK poses keep every link off the objects the controller minds (avoided ones and those
     beyond the clearance; a close neighbour not in ``avoid`` is not looked for, as the engine
-    has it), and the open fingers off the object itself until the last pose; the first ``tries``
-    candidates, then the others; None when none is clear."""
+    has it), and the open fingers off the object itself until the last pose, every candidate in
+    order; None when none is clear."""
     cands = geo.approach_yaws(rig.ph, j, avoid)
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
-    for y in cands[:tries] + cands[tries:]:
+    for y in cands:
         turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
         for _, yy in sorted(((q, near(y + t)) for q, t in turns), key=lambda v: (v[0], abs(v[1] - rig.yaw))):
             if _descent_clear(rig, j, avoid, path, n_high, yy):
