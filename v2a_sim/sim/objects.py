@@ -233,8 +233,9 @@ def _add_button(spec, body, obj, name, meshes=None):
     return f"{name}_button_slide"
 
 
-def liquid_geometry(obj):
-    """(centre x, radius, floor z, max level) of the liquid column of a fillable object."""
+def liquid_geometry(obj, source: str = "procedural"):
+    """(centre x, radius, floor z, max level) of the liquid column of a fillable object (its
+    centre on the cavity axis of the ``source`` meshes: a pack mug's handle is at -x)."""
     ex, ey, ez = obj.bbox
     a = obj.aff
     if obj.category == "coffee_maker":
@@ -243,11 +244,11 @@ def liquid_geometry(obj):
     # opening from above may be 0: a stand mixer's head covers its bowl, yet the bowl holds liquid)
     r = 0.45 * frac * min(ex, ey) if frac > 0 else 0.3 * min(ex, ey)
     floor = 0.32 * ez if obj.category == "blender" else max(ez - a.depth, 0.06 * ez) + 0.001
-    return _cavity_x(obj), r, floor, max(0.8 * (ez - floor), 0.002)
+    return _cavity_x(obj, source), r, floor, max(0.8 * (ez - floor), 0.002)
 
 
-def _add_liquid(spec, body, obj, name):
-    cx, r, floor, _ = liquid_geometry(obj)
+def _add_liquid(spec, body, obj, name, source: str):
+    cx, r, floor, _ = liquid_geometry(obj, source)
     b = body.add_body(name=f"{name}_liquid", pos=[cx, 0, floor])
     _geom(b, spec.find_default("visual"), name=f"{name}_liquid", type=_gt("CYLINDER"),
           size=[r, 1e-4], pos=[0, 0, 1e-4], rgba=[*LIQUID_RGBA[:3], 0.0])
@@ -320,7 +321,7 @@ def add(spec, obj, meshes, palette) -> ObjectInfo:
     button = _add_button(spec, body, obj, name, meshes) if a.powered else None
     if lid and button:  # a powered kettle's button stands where its lid swings: they pass each other
         spec.add_exclude(bodyname1=f"{name}_lid", bodyname2=f"{name}_button")
-    liquid = _add_liquid(spec, body, obj, name) if a.fillable else None
+    liquid = _add_liquid(spec, body, obj, name, source) if a.fillable else None
     rattle = _add_rattle(spec, body, obj, name, RATTLE_FRACTION * total) if a.moving_parts else None
     parts = LID_FRACTION * total * bool(lid) + BUTTON_KG * bool(button) + RATTLE_FRACTION * total * bool(rattle)
     _set_mass(body, max(total - parts, 0.2 * total), ex, ey, ez, 0.4 * ez)
