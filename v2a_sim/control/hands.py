@@ -5,7 +5,7 @@ Physical models, each read from the simulated state:
   object is held when both finger pads press it (friction does the holding);
   attach extends the suction cup until it touches and turns the adhesion on.
 - fragility: a glass or ceramic object breaks when a pad presses it harder than
-  ``CRUSH_N`` (the net force of a finger, :func:`press_forces`) or when it hits
+  ``CRUSH_N`` (the net force of a finger, ``Physics.press_forces``) or when it hits
   something faster than ``IMPACT_MPS``.
 - weight: the wrist force sensor, held still, against the empty-hand tare.
 """
@@ -54,30 +54,6 @@ def _holding_up(rig) -> int:
     if rig.lowered():
         raise PhysFail("arm_down", "the held object is not raised")
     return rig.held
-
-
-def press_forces(ph, i: int) -> tuple:
-    """Net force (N) each finger presses object i with: the magnitude of the vector sum of its
-    contacts' forces (normal and friction, world axes).
-
-    ``Physics.pad_forces`` adds the contacts' normal magnitudes, which reads what a pad carries
-    when it meets one face; a pad that meets a convex-decomposed wall at two to four hull
-    pieces (their facets at 45-90 deg to the squeeze) reads up to 2.5 times the actuator's
-    force, though the finger can push the object no harder than its actuator and inertia."""
-    import mujoco
-    d, m = ph.data, ph.model
-    out = [np.zeros(3), np.zeros(3)]
-    side, owner, f6 = ph._finger_side_l, ph._owner_l, np.zeros(6)
-    for c, (a, b) in enumerate(d.contact.geom[:d.ncon].tolist()):
-        if owner[b] == i and side[a]:
-            k, sgn = side[a], 1.0  # contact frame's normal points from geom1 (the finger) to geom2
-        elif owner[a] == i and side[b]:
-            k, sgn = side[b], -1.0
-        else:
-            continue
-        mujoco.mj_contactForce(m, d, c, f6)
-        out[k - 1] += sgn * (d.contact.frame[c].reshape(3, 3).T @ f6[:3])
-    return tuple(float(np.linalg.norm(v)) for v in out)
 
 
 def shatter(rig, i: int, why: str) -> None:
@@ -136,7 +112,7 @@ def grasp(rig, grip: str) -> dict:
         held = []
         for _ in range(15):
             rig.tick(1, rig.allowed(i))
-            held.append(max(press_forces(ph, i)))
+            held.append(max(ph.press_forces(i)))
         peak = float(np.mean(held[-8:]))
         if ph.scene.objects[i].aff.fragile and peak > CRUSH_N:
             shatter(rig, i, f"pad force {peak:.0f} N")
@@ -147,7 +123,7 @@ def grasp(rig, grip: str) -> dict:
             raise PhysFail("no_grip", f"the fingers closed without holding object {i}")
     rig.held = i
     rig.hold_dz = float(ph.tcp_pos()[2] - ph.obj_pos(i)[2])
-    return {"grip": grip, "pad_n": [round(f, 1) for f in press_forces(ph, i)]}
+    return {"grip": grip, "pad_n": [round(f, 1) for f in ph.press_forces(i)]}
 
 
 @controller("release")

@@ -345,6 +345,28 @@ class Physics:
                 out[k - 1] += abs(f6[0])
         return tuple(out)
 
+    def press_forces(self, i: int) -> tuple:
+        """Net force (N) each finger presses object i with: the magnitude of the vector sum of its
+        contacts' forces (normal and friction, world axes).
+
+        :meth:`pad_forces` adds the contacts' normal magnitudes, which reads what a pad carries
+        when it meets one face; a pad that meets a convex-decomposed wall at two to four hull
+        pieces (their facets at 45-90 deg to the squeeze) reads up to 2.5 times the actuator's
+        force, though the finger can push the object no harder than its actuator and inertia."""
+        d, m = self.data, self.model
+        out = [np.zeros(3), np.zeros(3)]
+        side, owner, f6 = self._finger_side_l, self._owner_l, self._f6
+        for c, (a, b) in enumerate(d.contact.geom[:d.ncon].tolist()):
+            if owner[b] == i and side[a]:
+                k, sgn = side[a], 1.0  # contact frame's normal points from geom1 (the finger) to geom2
+            elif owner[a] == i and side[b]:
+                k, sgn = side[b], -1.0
+            else:
+                continue
+            mujoco.mj_contactForce(m, d, c, f6)
+            out[k - 1] += sgn * (d.contact.frame[c].reshape(3, 3).T @ f6[:3])
+        return tuple(float(np.linalg.norm(v)) for v in out)
+
     def cup_touches(self, i: int) -> bool:
         """The suction cup is within its sealing margin of object i."""
         body, _ = vacuum.touching(self.model, self.data)
