@@ -387,13 +387,9 @@ def clear_of_lid(rig, j: int) -> None:
     descent (every link, the fingers open as for the release) keeps off the objects it minds and
     off j's lid standing open, else the first clear yaw in 15-degree steps either way up to a
     quarter turn; when none is, the lid rule of :func:`_lid_rule`."""
-    from . import geometry as geo
-    from .moves import open_lid_geoms, path_hits, placement_bottom
+    from .moves import _minded, open_lid_geoms, path_hits, placement_bottom
     ph = rig.ph
-    avoid = rig.descent_avoid
-    inner = set(inside(ph, j)) | {j}
-    dont = frozenset(inner | {k for k in range(ph.n) if k not in inner and k not in avoid
-                              and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
+    dont = _minded(rig, j, rig.descent_avoid)[0] | frozenset(inside(ph, j))  # and what j holds
     p = ph.tcp_pos()
     goal = placement_bottom(rig, j) + rig.hold_dz
     path = [[p[0], p[1], z] for z in np.linspace(p[2], goal, 2 + int(max(p[2] - goal, 0.0) / 0.06))[1:]]
