@@ -17,7 +17,7 @@ import numpy as np
 
 from . import geometry as geo
 from . import ik as ik_mod
-from .moves import controller, check_held, rise
+from .moves import check_held, controller, goes_into, rise
 from .physics import FINGER_CLOSE, G
 from .rig import PhysFail, smooth
 from ..sim.suction import SUCTION_N
@@ -154,14 +154,6 @@ def release(rig, _=None) -> dict:
 DROP_ABOVE = 0.03  # m: a part dropped into an open container is let go with its bottom this far above the rim
 
 
-def _into(ph, h: int, j: int) -> bool:
-    """j is an open container whose opening h's footprint passes in any yaw (moves.placement_bottom's rule)."""
-    if j < 0:
-        return False
-    a, e = ph.scene.objects[j].aff, ph.scene.objects[h].bbox
-    return bool(a.container and max(e[0], e[1]) <= a.opening and (not a.lid or ph.lid_angle(j) > 1.0))
-
-
 def _aim_drop(rig, h: int) -> None:
     """Let go over an open container: the held part is lowered into it first, as ``move::down`` would.
 
@@ -176,7 +168,7 @@ def _aim_drop(rig, h: int) -> None:
     """
     from .moves import lower_held, open_lid_geoms, path_hits
     ph, j = rig.ph, rig.where
-    if not _into(ph, h, j):
+    if not goes_into(ph, h, j):
         return
     p = ph.tcp_pos()
     c = geo.cavity(ph, j)

@@ -354,15 +354,20 @@ def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
     return cands[0]
 
 
+def goes_into(ph, h: int, j: int) -> bool:
+    """j is a container, open, whose opening h's footprint passes in any yaw (the fit rule)."""
+    if j < 0:
+        return False
+    a, e = ph.scene.objects[j].aff, ph.scene.objects[h].bbox
+    return bool(a.container and max(e[0], e[1]) <= a.opening and (not a.lid or ph.lid_angle(j) > 1.0))
+
+
 def placement_bottom(rig, j: int) -> float:
     """Where the held object's bottom should go over j (cavity floor when it is open), or the table."""
     ph = rig.ph
     if j < 0:
         return 0.003
-    a = ph.scene.objects[j].aff
-    h = ph.scene.objects[rig.held].bbox
-    fits = max(h[0], h[1]) <= a.opening  # it passes the opening in any yaw
-    if a.container and fits and (not a.lid or ph.lid_angle(j) > 1.0):
+    if goes_into(ph, rig.held, j):
         return geo.cavity(ph, j)[2] + 0.005
     return ph.obj_pos(j)[2] + ph.height[j] + 0.005
 
