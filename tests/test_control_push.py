@@ -129,3 +129,25 @@ class _Fake:
         from types import SimpleNamespace
         self.height = [height]
         self.scene = SimpleNamespace(objects=[SimpleNamespace(bbox=list(bbox), aff=SimpleNamespace(roughness=roughness))])
+
+
+@pack_meshes
+@pytest.mark.slow
+def test_push_a_pan_along_its_handle_straddles_it():
+    """pan1's 1 cm thick handle sticks out 14 cm behind a push towards its body: the fingers open
+    round it and push the pan's body either side of it (in val scenes the closed fingers pushed
+    the handle's end of the 2.9 kg pan, which slid under them and lifted the hand: 1.3-3 cm of the
+    step); every other push keeps them closed, and all four slide it one step."""
+    from v2a_sim.control import push as P
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    for yaw in (0.0, math.pi / 2):
+        ph = new(_scene("pan1", yaw))
+        u = {d: np.asarray(v, float) for d, v in {"front": (1, 0), "behind": (-1, 0), "left": (0, -1), "right": (0, 1)}.items()}
+        along = [d for d in DIRS if P.straddle(ph, 0, ph.obj_pos(0)[:2], u[d], P.Z_LOW) is not None]
+        assert len(along) == 1, along  # only the push that the handle trails
+        for d in DIRS:
+            out = rollout(ph, "push_dir", [0], {"direction": d}, ["move::0", "move::down", f"move::{d}"])
+            step = out["steps"][-1]
+            assert out["physical"]["success"], (yaw, d, out["physical"])
+            assert ("straddle_m" in step) == (d in along), (yaw, d, step)

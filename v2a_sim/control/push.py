@@ -34,6 +34,11 @@ LOOK = 0.04  # steer at the push line this far ahead of the object
 YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as any: nearest to across first
 TURN_MAX = math.radians(15)  # the hand turns at most this much off its checked yaw while steering
 STROKE_MAX = PUSH_GAP + STEP + 0.05  # the hand goes at most this far past the start
+SIDE_DROP = 0.06  # a fallback way in: down this far to one side of the start, then in at push height
+OPEN_HALF, FINGER_W, PROTRUDE_M = 0.035, 0.017, 0.02  # straddling a handle: fingers' inner faces 3.5 cm
+# either side of the line, 17 mm wide; for a part sticking out at least 2 cm behind where they meet the body
+OFF_STEP = 0.01  # off-centre strokes: centred on the first contact point or this far to either side (of the 34 mm fingertips' 17 mm half width)
+MORE_YAWS, MORE_HEIGHTS = 6, 2  # the fallback approaches try the clearest yaws (and flips) and first heights
 STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
 
 
@@ -44,6 +49,8 @@ class Pose(NamedTuple):
     drop: np.ndarray  # where the hand comes down (xy), at or behind the start
     mat: np.ndarray
     clear: bool = True  # False: no candidate's path was clear; this one goes farthest before a touch
+    start: np.ndarray | None = None  # where the stroke starts (behind the centre, or off it on the trailing face)
+    fingers: float = 0.0  # half opening: 0 closed, else open round a handle the fingers straddle
 
 
 def riders(ph, i: int) -> set:
@@ -163,7 +170,7 @@ def _heights(ph, i: int) -> list:
     return out
 
 
-def _first_hit(rig, poses) -> int:
+def _first_hit(rig, poses, fingers: float = 0.0) -> int:
     """Index of the first of ``poses`` ((tcp point, orientation, allowed)) at which the arm would
     touch an object outside that pose's allowed set (a kinematic check on a scratch copy of the
     state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
@@ -176,7 +183,7 @@ def _first_hit(rig, poses) -> int:
         d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
     q = np.asarray(rig.q, float)
     d.qpos[:] = ph.data.qpos
-    d.qpos[ph.finger_qadr] = 0.0
+    d.qpos[ph.finger_qadr] = fingers
     for k, (p, mat, ok) in enumerate(poses):
         r = rig.ik.solve(p, mat, q)
         if not r.ok:
@@ -193,12 +200,77 @@ def _first_hit(rig, poses) -> int:
     return len(poses)
 
 
+def _approaches(ph, i: int, c, start, u) -> list:
+    """Where the hand pushes from and how it gets there, best first: (start, drop, via) with the
+    stroke from ``start`` along u, the hand coming down at ``drop`` and moving at push height
+    through ``via`` to the start. First straight behind the centre, coming down there or 3 or 6 cm
+    farther back; then (tried only when none of those is clear) coming down 6 cm to either side
+    and sliding in behind at push height (a kettle's lid lever behind the object caught the
+    descending hand body), and strokes off the centre line whose flat hand face still covers the
+    point of the outline that it meets first (a rotated toaster's corner off the centre line, with
+    a neighbour behind its other end): the force still goes along u through that point."""
+    n = np.array([-u[1], u[0]])
+    main = [(start, start - u * b, [start - u * (b / 2)] if b else []) for b in DROPS]
+    ls = support_offset(ph, i, c, u)
+    offs = [0.0] + [o for o in (ls, ls + OFF_STEP, ls - OFF_STEP) if abs(o) > 0.004]
+    more = []
+    for o in offs:
+        s = start + n * o
+        if o:
+            more.append((s, s, []))
+        for side in (SIDE_DROP, -SIDE_DROP):
+            d = s + n * side
+            more.append((s, d, [s + n * (side / 2)]))
+    return main, more
+
+
+def support_offset(ph, i: int, c, u) -> float:
+    """Lateral offset (along u turned left) of the point of object i's outline farthest behind its
+    centre against a push along u: where a flat hand face pushing along u first meets it (a
+    rotated box's corner, a round bowl's back on its centre line)."""
+    p = geo.body_points(ph, i)
+    if len(p) == 0:
+        return 0.0
+    q = p[:, :2] - c
+    back = -(q @ u)
+    lat = q @ np.array([-u[1], u[0]])
+    near = lat[back >= back.max() - 0.002]  # the trailing face's points within 2 mm of the farthest
+    return float((near.min() + near.max()) / 2.0)
+
+
+def straddle(ph, i: int, c, u, z: float):
+    """(half opening, depth of the fingers' contact behind the centre, lateral offset of the
+    fingers' centre) for a push with the fingers open round a part that sticks out behind object i
+    (a pan's handle), or None: the closed fingers would push that part's end (a 1 cm thick handle
+    slid under them, lifting the hand, and turned the 2.9 kg pan) while open ones, centred on it,
+    pass either side of it under the hand body and meet the body beside it."""
+    p = geo.body_points(ph, i)
+    if len(p) == 0:
+        return None
+    q = p[:, :2] - c
+    back, lat = -(q @ u), q @ np.array([-u[1], u[0]])
+    o = float(lat[np.argmax(back)])  # centred on the farthest-back point, then on what sticks out (a slanted handle)
+    for _ in range(2):
+        a = np.abs(lat - o)
+        band = (a >= OPEN_HALF) & (a <= OPEN_HALF + FINGER_W)
+        if not (band & (lat > o)).any() or not (band & (lat < o)).any():
+            return None
+        contact = float(back[band].max())
+        out = back > contact + 0.005  # what lies behind the fingers' contact passes between them
+        if back.max() - contact < PROTRUDE_M:
+            return None
+        o = float((lat[out].min() + lat[out].max()) / 2.0)
+    if np.abs(lat[out] - o).max() > OPEN_HALF - 0.006 or p[out, 2].max() > z + BODY_DZ - 0.01:
+        return None
+    return OPEN_HALF, contact, o
+
+
 def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
-    """The first (height, drop point, yaw, tilt) whose path IK reaches with every link clear of the
+    """The first (approach, height, yaw, tilt) whose path IK reaches with every link clear of the
     other objects: across from where the hand turns to above the drop point and down (clear of
-    the pushed object too until push height), along to the start, and the stroke; heights and
-    tilts that would tip the object are not tried. When none is clear, the one whose path goes
-    farthest before its first touch."""
+    the pushed object too until push height), through the approach's way in at push height to its
+    start, and the stroke; heights and tilts that would tip the object are not tried. When none is
+    clear, the one whose path goes farthest before its first touch."""
     ph = rig.ph
     zmax = TIP_SAFETY * tip_height(ph, i, u)
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi / 2) % math.pi - math.pi / 2  # noqa: E731  (as rig.turn)
@@ -208,24 +280,32 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     heights = [z for z in _heights(ph, i) if any(_tilts(ph, i, y, u, z, zmax) for y in yaws)]
     tips = not heights  # every height tips it: the lowest, upright (the one nearest to sliding it)
     heights = heights or [min(_heights(ph, i))]
+    c = ph.obj_pos(i)[:2]
+    main, more = _approaches(ph, i, c, start, u)
+    groups = [(main, yaws, heights, 0.0), (more, yaws[:2 * MORE_YAWS], heights[:MORE_HEIGHTS], 0.0)]
+    st = straddle(ph, i, c, u, min(heights))
+    if st is not None:  # open round the handle first (fingers across the push)
+        s0 = c - u * (st[1] + PUSH_GAP) + np.array([-u[1], u[0]]) * st[2]
+        across = near(math.atan2(u[1], u[0]) + math.pi / 2)
+        groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0]))
     best, best_k = None, -2
-    for z in heights:
-        stroke = [((*(start + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, STROKE_N)]
-        for back in DROPS:
-            drop = start - u * back
-            over = [((*(p0 + (drop - p0) * t), zt), free) for t in (0.0, 0.5)]
-            fall = [((drop[0], drop[1], zz), free)
-                    for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
-            fall[-1] = (fall[-1][0], allowed)  # at push height the hand may touch the object (a lid's lever)
-            path = over + fall + ([((*(start - u * (back / 2)), z), free)] if back else []) + stroke
-            for y in yaws:
-                for tilt in _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else []):
-                    mat = ik_mod.down_mat(y, tilt, "y") if tilt else ik_mod.down_mat(y)
-                    k = _first_hit(rig, [(p, mat, a) for p, a in path])
-                    if k == len(path):
-                        return Pose(y, z, tilt, drop, mat)
-                    if k > best_k:
-                        best, best_k = Pose(y, z, tilt, drop, mat, False), k
+    for group, ys, zs, fingers in groups:
+        for z in zs:
+            for s, drop, via in group:
+                stroke = [((*(s + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, STROKE_N)]
+                over = [((*(p0 + (drop - p0) * t), zt), free) for t in (0.0, 0.5)]
+                fall = [((drop[0], drop[1], zz), free)
+                        for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
+                fall[-1] = (fall[-1][0], allowed)  # at push height the hand may touch the object (a lid's lever)
+                path = over + fall + [((v[0], v[1], z), free) for v in via] + stroke
+                for y in ys:
+                    for tilt in _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else []):
+                        mat = _mat(y, tilt)
+                        k = _first_hit(rig, [(p, mat, a) for p, a in path], fingers)
+                        if k == len(path):
+                            return Pose(y, z, tilt, drop, mat, True, s, fingers)
+                        if k > best_k:
+                            best, best_k = Pose(y, z, tilt, drop, mat, False, s, fingers), k
     return best
 
 
@@ -335,9 +415,13 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     if not pose.clear:
         rig.notes.append("no push pose with a clear path; the one that goes farthest")
     rig.yaw = pose.yaw
+    ph.set_fingers(pose.fingers)
     rig.go(ph.tcp_pos(), pose.mat, allowed=allowed)  # turn and pitch up here, clear of the object
     rig.line([pose.drop[0], pose.drop[1], zt], allowed=allowed, step=0.06, mat=pose.mat)
     rig.line([pose.drop[0], pose.drop[1], pose.z], allowed=allowed, step=0.06, mat=pose.mat)
+    start = pose.start
+    if abs(float((pose.drop - start) @ np.array([-u[1], u[0]]))) > 1e-6:  # from the side: in at push height (the checked way)
+        rig.line([start[0], start[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
     _stroke(rig, i, c0[:2], u, start, pose, allowed, ride)
     rig.tick(15, allowed)
     moved = ph.obj_pos(i)[:2] - c0[:2]
@@ -345,4 +429,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     rig.xy = tuple(ph.obj_pos(i)[:2])
     if not (0.06 <= along <= 0.14 and side <= 0.04):
         raise PhysFail("push_failed", f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
-    return {"moved_m": [round(along, 4), round(side, 4)], "push": [round(math.degrees(pose.tilt)), round(pose.z, 4)]}
+    out = {"moved_m": [round(along, 4), round(side, 4)], "push": [round(math.degrees(pose.tilt)), round(pose.z, 4)]}
+    if pose.fingers:
+        out["straddle_m"] = round(2 * pose.fingers, 3)  # the fingers' opening round a handle
+    return out
