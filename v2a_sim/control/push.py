@@ -29,6 +29,7 @@ THIN_M, Z_THIN = 0.005, 0.0097  # parts thinner than this are pushed with the pa
 BODY_DZ, TIP_DZ = 0.045, 0.009  # the hand body starts this far above the tcp; the fingertips end below it
 TIP_SAFETY = 0.75  # push no higher than this share of the height at which the object would tip
 SPEED_IN, SPEED_PUSH = 0.15, 0.08  # m/s: to just short of the face, then in contact
+CENTRE_GAIN, CENTRE_MAX = 0.5, 0.004  # per closed-loop step: that share of the hand's offset, at most 4 mm
 SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aimed)
 LOOK = 0.04  # steer at the push line this far ahead of the object
 YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as any: nearest to across first
@@ -343,12 +344,15 @@ def _steer_yaw(yaw0: float, u, a) -> float:
 def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
     """Closed loop: every SEG_S the object is read, and the hand moves on towards a point LOOK
     ahead on the push line with its face turned square to that aim (a flat face pushes along its
-    normal: a drifted object is steered back), until the object has gone one step or the hand its
+    normal: a drifted object is steered back) and moved across onto the line through the object's
+    centre along that aim (a wine glass drifting aside slid off the face's end while the hand
+    went on straight), until the object has gone one step or the hand its
     whole stroke. The hand glides at a constant speed in contact (stop-and-go shoved light glasses
     over)."""
     ph = rig.ph
     n = np.array([-u[1], u[0]])
     hand = start + u * (PUSH_GAP - 0.012)
+    e0 = float((start - c0) @ n)  # a stroke off the centre line keeps its offset
     rig.line([hand[0], hand[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
     ticks = max(1, int(round(SEG_S / ph.dt_tick)))
     for k in range(40):
@@ -358,6 +362,9 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         _check_blocked(ph, i, ride)
         a = u * LOOK - n * float((c - c0) @ n)
         a /= np.linalg.norm(a)
+        m = np.array([-a[1], a[0]])
+        e = float((hand - c) @ m) - e0  # the hand's face off the object's line along the aim
+        hand = hand - m * max(-CENTRE_MAX, min(CENTRE_MAX, CENTRE_GAIN * e))
         hand = hand + a * SPEED_PUSH * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), STROKE_MAX) + n * float((hand - start) @ n)
         p, mat = _steer_pose(rig, hand, start, u, a, pose, allowed)
