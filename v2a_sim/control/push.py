@@ -148,6 +148,16 @@ def _tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
     return [t for t in order if contact_height(h, z, t) <= zmax and (z >= Z_LOW_TILT - 1e-9 or not t)]
 
 
+def _lean_tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
+    """Pitches leaning the hand body forward over the object, fingertips back (a fallback for a
+    neighbour behind the object: the body 2 cm farther from it); the fingers' slanted face meets
+    the object with its upper end, at most the body's height, which must not tip it."""
+    sign = _push_tilt(yaw, u)
+    if not sign or min(ph.height[i], z + BODY_DZ) > zmax:
+        return []
+    return [-sign * PUSH_TILT]
+
+
 def _heights(ph, i: int) -> list:
     """Push heights (tcp): half the object's height (1.05-3.5 cm; thin parts: fingertips just above
     the table), the height where the hand body passes over the object's top, one 3 cm higher (the
@@ -300,7 +310,10 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
                 fall[-1] = (fall[-1][0], allowed)  # at push height the hand may touch the object (a lid's lever)
                 path = over + fall + [((v[0], v[1], z), free) for v in via] + stroke
                 for y in ys:
-                    for tilt in _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else []):
+                    tl = _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else [])
+                    if group is more:
+                        tl = tl + _lean_tilts(ph, i, y, u, z, zmax)
+                    for tilt in tl:
                         mat = _mat(y, tilt)
                         k = _first_hit(rig, [(p, mat, a) for p, a in path], fingers)
                         if k == len(path):
