@@ -24,6 +24,7 @@ a tab pushed towards the hinge failed) and what was measured.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from typing import NamedTuple
 
 import numpy as np
@@ -53,6 +54,7 @@ PUSH_SPEED = 0.15  # m/s of the rod while it turns a lid
 CLOSE_LAG = 0.15  # as LAG, for the push that closes a lid
 SETTLE_STEPS = 40  # at most 40 x 4 ticks for a lid to fall shut
 HOLD_TICKS = 12  # ticks the rod keeps the lever down at the end of an opening
+LID_MARGIN_M = 0.012  # m: what a kinematic check keeps the arm off an open lid (open_lid_margin)
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 # Past the vertical a lever pointing down is turned by pushing its tip sideways, which slides the
 # object (a 20 cm pot slid 10 cm, and the rod, chasing the moving hinge, pushed the lid back shut):
@@ -77,6 +79,23 @@ class Lid(NamedTuple):
     tab_h: float  # tab height above the lid's top face
     lever_y: float  # the thumb levers' distance from the hinge's middle, along the hinge
     lever_len: float  # their length
+
+
+@contextmanager
+def open_lid_margin(ph, margin: float = LID_MARGIN_M):
+    """Within it, the geoms of every open lid have a collision margin ``margin`` wider: a kinematic
+    check then keeps the arm that far off them.  The arm lags its target on a fast descent (0.12 rad
+    on the shoulder) and the far end of the 20 cm hand, checked clear, grazed a pot lid standing open
+    next to a bowl by 0.6 mm.  The model's margins are restored exactly on leaving."""
+    m = ph.model
+    geoms = [g for i, o in enumerate(ph.twin.objects) if o.lid_hinge and ph.lid_angle(i) > OPEN_RAD
+             for g in np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(o.lid_hinge).id])[0]]
+    saved = m.geom_margin[geoms].copy()
+    m.geom_margin[geoms] = saved + margin
+    try:
+        yield
+    finally:
+        m.geom_margin[geoms] = saved
 
 
 def lid_of(ph, i: int) -> Lid:
@@ -392,19 +411,39 @@ def clear_of_lid(rig, j: int) -> None:
     dont = _minded(rig, j, rig.descent_avoid)[0] | frozenset(inside(ph, j))  # and what j holds
     p = ph.tcp_pos()
     goal = placement_bottom(rig, j) + rig.hold_dz
-    path = [[p[0], p[1], z] for z in np.linspace(p[2], goal, 2 + int(max(p[2] - goal, 0.0) / 0.06))[1:]]
+    zs = np.linspace(p[2], goal, 2 + int(max(p[2] - goal, 0.0) / 0.06))[1:]
     forbid = open_lid_geoms(ph, j)
 
     def clear(yaw):
-        return path_hits(rig, [(q, ik_mod.down_mat(yaw)) for q in path], dont, fingers=0.08, forbid=forbid) == set()
+        xy = held_turned(rig, yaw)
+        return path_hits(rig, [((xy[0], xy[1], z), ik_mod.down_mat(yaw)) for z in zs], dont, fingers=0.08,
+                         forbid=forbid) == set()
     if clear(rig.yaw):
         return
     for k in (1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6):
         yaw = rig.yaw + k * math.pi / 12
         if clear(yaw):
-            rig.turn(yaw, allowed=rig.allowed(), exact=True)
+            turn_held(rig, yaw)
             return
     _lid_rule(rig, j)
+
+
+def held_turned(rig, yaw: float) -> np.ndarray:
+    """The tcp's xy that keeps the held part's centre where it is when the hand turns to ``yaw``: a rim
+    grip holds a bowl 4 cm off the tcp, and a turn about the tcp carried it off the cavity (it was put
+    in 5.7 cm off a food box's centre, tilted on the rim, and the lid closed onto it)."""
+    ph = rig.ph
+    c, p = ph.obj_pos(rig.held)[:2], ph.tcp_pos()[:2]
+    t = yaw - rig.yaw
+    rot = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+    return c + rot @ (p - c)
+
+
+def turn_held(rig, yaw: float) -> None:
+    """Turn the hand to finger yaw ``yaw`` about the held part's centre (one move, at this height)."""
+    xy, z = held_turned(rig, yaw), rig.ph.tcp_pos()[2]
+    rig.yaw = yaw
+    rig.go([xy[0], xy[1], z], ik_mod.down_mat(yaw), allowed=rig.allowed())
 
 
 def _lid_rule(rig, j: int) -> None:
@@ -426,7 +465,10 @@ def _lid_rule(rig, j: int) -> None:
     bar = [c + t * v for t in np.linspace(-geo.HAND_HALF_LEN, geo.HAND_HALF_LEN, 9)]
     others = [k for k in range(ph.n) if k != j and k != rig.held and k not in inside(ph, j)]
     if min((geo.footprint_gap_point(ph, k, q) for k in others for q in bar), default=1.0) > 0.03:
-        turn_to(rig, yaw, rig.allowed())
+        if rig.rim:  # about the held bowl's centre, the nearer of the two yaws
+            turn_held(rig, rig.yaw + (yaw - rig.yaw + math.pi / 2) % math.pi - math.pi / 2)
+        else:
+            turn_to(rig, yaw, rig.allowed())
 
 
 def _lid(rig) -> int:

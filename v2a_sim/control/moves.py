@@ -201,7 +201,8 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
         free = min((geo.footprint_gap_point(ph, k, spot) for k in mind), default=1.0)
         return (round(min(free, 0.05), 3), -abs(math.cos(a) - (-1.0)))  # clear first, then the robot's side
 
-    a = max((math.pi + k * math.pi / 4 for k in range(8)), key=score)
+    order = sorted((math.pi + k * math.pi / 4 for k in range(8)), key=score, reverse=True)
+    a = next((b for b in order if _rim_clear(rig, j, avoid, b, r)), order[0])
     u = np.array([math.cos(a), math.sin(a)])
     ph.set_fingers(0.04)
     rig.turn(a, allowed=rig.allowed())
@@ -213,6 +214,25 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
     rig.line([tcp[0], tcp[1], top - RIM_DEPTH], allowed=rig.allowed(j), step=0.03)
     rig.rim = True
     return {"yaw": round(rig.yaw, 3), "rim": True}
+
+
+def _rim_clear(rig, j: int, avoid, a: float, r: float) -> bool:
+    """The rim descent on the side at angle ``a`` (from the hand's height, at the yaw rig.turn gives)
+    keeps every link off what the lowering minds (the kinematic check of :func:`_descent_clear`):
+    a 20 cm hand scored by footprint gaps alone met a neighbour's open lid and its levers."""
+    from . import ik as ik_mod
+    ph = rig.ph
+    c, top = ph.obj_pos(j), ph.obj_pos(j)[2] + ph.height[j]
+    xy = c[:2] + np.array([math.cos(a), math.sin(a)]) * (r - 0.01)
+    yaw = rig.yaw + (a - rig.yaw + math.pi / 2) % math.pi - math.pi / 2
+    mat = ik_mod.down_mat(yaw)
+    dont, above = _minded(rig, j, avoid)
+    p = ph.tcp_pos()  # as lower_at_rim moves: turn where the hand is, over to the rim point, down
+    poses = [(p, mat, above), ((xy[0], xy[1], p[2]), mat, above), ((xy[0], xy[1], top + 0.04), mat, above)] + \
+        [((xy[0], xy[1], z), mat, dont) for z in np.linspace(top + 0.02, top - RIM_DEPTH, 3)]
+    from .lids import open_lid_margin
+    with open_lid_margin(ph):
+        return path_hits(rig, poses, dont, fingers=0.08) == set()
 
 
 def lower_at(rig, j: int, avoid) -> dict:
