@@ -211,6 +211,12 @@ def _hover(rig, i: int, allowed, high: float, yaw: float, mat=None) -> None:
         z = max(z, lid.hinge[2] + lid.length + 0.01 - HAND_ABOVE_TCP)
     p = ph.tcp_pos()
     mat = ik_mod.down_mat(rig.yaw) if mat is None else mat  # a tilted hand rises tilted, then turns upright
+    # else upright, at either yaw: a hand pitched over a lever near the robot base could not rise
+    # tilted (7 mm short), and one over a kettle at 34 cm not at the yaw it pressed at
+    pts = [[p[0], p[1], max(p[2], high)], [c[0], c[1], high]]
+    k = first_reachable(rig, pts, [mat, ik_mod.down_mat(rig.yaw), ik_mod.down_mat(rig.yaw + math.pi)])
+    mat, rig.yaw = (mat, rig.yaw) if k == 0 else (ik_mod.down_mat(rig.yaw + math.pi * (k == 2)),
+                                                   rig.yaw + math.pi * (k == 2))
     if p[2] < high:
         rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
@@ -361,9 +367,32 @@ def push_open(rig, i: int) -> float:
                  mat, allowed, LAG)
     rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
-    rig.line(p + [0.0, 0.0, 0.03], speed=0.2, allowed=allowed, step=0.03, mat=mat)  # off the lever
+    # off the lever: straight up, else also 2 cm away from the robot's base (a hand pitched over a
+    # pot's lever 27 cm from the base could not rise straight: 7 mm short), as it is or upright
+    out = np.array([p[0], p[1], 0.0]) / max(float(np.linalg.norm(p[:2])), 1e-6)
+    lifts = [(m, p + [0.0, 0.0, 0.03] + d * out) for d in (0.0, 0.02) for m in (mat, ik_mod.down_mat(rig.yaw))]
+    mat, up = next((c for c in lifts if reaches(rig, [c[1]], c[0])), lifts[0])
+    rig.line(up, speed=0.2, allowed=allowed, step=0.03, mat=mat)
     _hover(rig, i, allowed, over_lid(lid), yaw0, mat)
     return th
+
+
+def reaches(rig, points, mat) -> bool:
+    """IK reaches every point in orientation ``mat``, each from the last one's solution (from the
+    current target first, else the rest posture, as the rig solves)."""
+    q = rig.q
+    for p in points:
+        r = rig.ik.solve(p, mat, q)
+        r = r if r.ok else rig.ik.solve(p, mat, ik_mod.REST)
+        if not r.ok:
+            return False
+        q = r.q
+    return True
+
+
+def first_reachable(rig, points, mats) -> int:
+    """Index of the first orientation of ``mats`` that :func:`reaches` ``points``; 0 when none does."""
+    return next((k for k, mat in enumerate(mats) if reaches(rig, points, mat)), 0)
 
 
 def over_lid(lid: Lid) -> float:
@@ -385,9 +414,11 @@ def push_closed(rig, i: int) -> float:
         t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w - DEPTH)
         return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
     start = target(lid, th0) - 0.015 * lid.ex
-    yaw = reachable_yaw(rig, ph.obj_yaw(i) + math.pi / 2, [start, target(lid, CLOSE_GOAL), [*start[:2], high]])
+    yaw0_ = ph.obj_yaw(i) + math.pi / 2
+    over = _over_start(rig, lid, th0, start, high, yaw0_)
+    yaw = reachable_yaw(rig, yaw0_, [start, target(lid, CLOSE_GOAL), [*start[:2], over]])
     allowed, mat = _setup(rig, i, high, yaw)
-    rig.go([start[0], start[1], high], mat, allowed=allowed)
+    rig.go([start[0], start[1], over], mat, allowed=allowed)
     rig.line(start, allowed=allowed, step=0.04, mat=mat)
     th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG)
     p = ph.tcp_pos()
@@ -399,6 +430,19 @@ def push_closed(rig, i: int) -> float:
             break
     _hover(rig, i, allowed, high, yaw0)
     return th
+
+
+def _over_start(rig, lid: Lid, th: float, start, high: float, yaw: float) -> float:
+    """tcp height from which the rod goes over the leaning lid to ``start`` behind it: ``high`` (clear
+    of the lid at any angle), else the highest reachable one in 1 cm steps down to half CLEAR over
+    the lid's top as it leans at ``th`` (a kettle 79 cm out from the robot: 34 cm was 11 mm out of
+    reach, 30 cm was not)."""
+    top = max(lid_point(lid, th, u, w)[2] for u in (0.0, lid.length) for w in (0.0, lid.thick + lid.tab_h))
+    floor = top + CLEAR / 2 + TIP_BELOW_TCP
+    for z in [high, *np.arange(high - 0.01, floor, -0.01)]:
+        if any(reaches(rig, [[start[0], start[1], z], start], ik_mod.down_mat(y)) for y in (yaw, yaw + math.pi)):
+            return float(z)
+    return high
 
 
 def clear_of_lid(rig, j: int) -> None:
