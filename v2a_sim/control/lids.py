@@ -263,9 +263,13 @@ def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:
     th = rig.ph.lid_angle(i)
     angles = [th, th, *np.arange(0.0, OPEN_GOAL, 0.15)[1:], OPEN_GOAL]
     y0 = rig.ph.obj_yaw(i)
+    p = rig.ph.tcp_pos()
+    turn_at = [p[0], p[1], max(p[2], high)]  # where _setup turns the hand (upright) to the yaw
     for tilt, axis, turn in LEAN_CANDIDATES:
         for side in (first, -first):
             for yaw in (y0 + turn, y0 + turn + math.pi):
+                if not reaches(rig, [turn_at], ik_mod.down_mat(yaw)):
+                    continue  # _setup would turn to yaw + pi, a press this check never saw (a thermos tipped)
                 mat = ik_mod.down_mat(yaw, tilt, axis)
                 over = rod_on_lever(lid, th, side, mat)
                 path = [[over[0], over[1], high], over + [0.0, 0.0, 0.01]] + \
