@@ -24,6 +24,7 @@ a tab pushed towards the hinge failed) and what was measured.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from typing import NamedTuple
 
 import numpy as np
@@ -53,6 +54,7 @@ PUSH_SPEED = 0.15  # m/s of the rod while it turns a lid
 CLOSE_LAG = 0.15  # as LAG, for the push that closes a lid
 SETTLE_STEPS = 40  # at most 40 x 4 ticks for a lid to fall shut
 HOLD_TICKS = 12  # ticks the rod keeps the lever down at the end of an opening
+LID_MARGIN_M = 0.012  # m: what a kinematic check keeps the arm off an open lid (open_lid_margin)
 MAX_PUSHES = 60  # closed-loop steps per turn (bounded; each about 40-70 ms)
 # Past the vertical a lever pointing down is turned by pushing its tip sideways, which slides the
 # object (a 20 cm pot slid 10 cm, and the rod, chasing the moving hinge, pushed the lid back shut):
@@ -77,6 +79,23 @@ class Lid(NamedTuple):
     tab_h: float  # tab height above the lid's top face
     lever_y: float  # the thumb levers' distance from the hinge's middle, along the hinge
     lever_len: float  # their length
+
+
+@contextmanager
+def open_lid_margin(ph, margin: float = LID_MARGIN_M):
+    """Within it, the geoms of every open lid have a collision margin ``margin`` wider: a kinematic
+    check then keeps the arm that far off them.  The arm lags its target on a fast descent (0.12 rad
+    on the shoulder) and the far end of the 20 cm hand, checked clear, grazed a pot lid standing open
+    next to a bowl by 0.6 mm.  The model's margins are restored exactly on leaving."""
+    m = ph.model
+    geoms = [g for i, o in enumerate(ph.twin.objects) if o.lid_hinge and ph.lid_angle(i) > OPEN_RAD
+             for g in np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(o.lid_hinge).id])[0]]
+    saved = m.geom_margin[geoms].copy()
+    m.geom_margin[geoms] = saved + margin
+    try:
+        yield
+    finally:
+        m.geom_margin[geoms] = saved
 
 
 def lid_of(ph, i: int) -> Lid:
@@ -192,6 +211,12 @@ def _hover(rig, i: int, allowed, high: float, yaw: float, mat=None) -> None:
         z = max(z, lid.hinge[2] + lid.length + 0.01 - HAND_ABOVE_TCP)
     p = ph.tcp_pos()
     mat = ik_mod.down_mat(rig.yaw) if mat is None else mat  # a tilted hand rises tilted, then turns upright
+    # else upright, at either yaw: a hand pitched over a lever near the robot base could not rise
+    # tilted (7 mm short), and one over a kettle at 34 cm not at the yaw it pressed at
+    pts = [[p[0], p[1], max(p[2], high)], [c[0], c[1], high]]
+    k = first_reachable(rig, pts, [mat, ik_mod.down_mat(rig.yaw), ik_mod.down_mat(rig.yaw + math.pi)])
+    mat, rig.yaw = (mat, rig.yaw) if k == 0 else (ik_mod.down_mat(rig.yaw + math.pi * (k == 2)),
+                                                   rig.yaw + math.pi * (k == 2))
     if p[2] < high:
         rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
@@ -238,9 +263,13 @@ def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:
     th = rig.ph.lid_angle(i)
     angles = [th, th, *np.arange(0.0, OPEN_GOAL, 0.15)[1:], OPEN_GOAL]
     y0 = rig.ph.obj_yaw(i)
+    p = rig.ph.tcp_pos()
+    turn_at = [p[0], p[1], max(p[2], high)]  # where _setup turns the hand (upright) to the yaw
     for tilt, axis, turn in LEAN_CANDIDATES:
         for side in (first, -first):
             for yaw in (y0 + turn, y0 + turn + math.pi):
+                if not reaches(rig, [turn_at], ik_mod.down_mat(yaw)):
+                    continue  # _setup would turn to yaw + pi, a press this check never saw (a thermos tipped)
                 mat = ik_mod.down_mat(yaw, tilt, axis)
                 over = rod_on_lever(lid, th, side, mat)
                 path = [[over[0], over[1], high], over + [0.0, 0.0, 0.01]] + \
@@ -342,9 +371,32 @@ def push_open(rig, i: int) -> float:
                  mat, allowed, LAG)
     rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
-    rig.line(p + [0.0, 0.0, 0.03], speed=0.2, allowed=allowed, step=0.03, mat=mat)  # off the lever
+    # off the lever: straight up, else also 2 cm away from the robot's base (a hand pitched over a
+    # pot's lever 27 cm from the base could not rise straight: 7 mm short), as it is or upright
+    out = np.array([p[0], p[1], 0.0]) / max(float(np.linalg.norm(p[:2])), 1e-6)
+    lifts = [(m, p + [0.0, 0.0, 0.03] + d * out) for d in (0.0, 0.02) for m in (mat, ik_mod.down_mat(rig.yaw))]
+    mat, up = next((c for c in lifts if reaches(rig, [c[1]], c[0])), lifts[0])
+    rig.line(up, speed=0.2, allowed=allowed, step=0.03, mat=mat)
     _hover(rig, i, allowed, over_lid(lid), yaw0, mat)
     return th
+
+
+def reaches(rig, points, mat) -> bool:
+    """IK reaches every point in orientation ``mat``, each from the last one's solution (from the
+    current target first, else the rest posture, as the rig solves)."""
+    q = rig.q
+    for p in points:
+        r = rig.ik.solve(p, mat, q)
+        r = r if r.ok else rig.ik.solve(p, mat, ik_mod.REST)
+        if not r.ok:
+            return False
+        q = r.q
+    return True
+
+
+def first_reachable(rig, points, mats) -> int:
+    """Index of the first orientation of ``mats`` that :func:`reaches` ``points``; 0 when none does."""
+    return next((k for k, mat in enumerate(mats) if reaches(rig, points, mat)), 0)
 
 
 def over_lid(lid: Lid) -> float:
@@ -366,9 +418,11 @@ def push_closed(rig, i: int) -> float:
         t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w - DEPTH)
         return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
     start = target(lid, th0) - 0.015 * lid.ex
-    yaw = reachable_yaw(rig, ph.obj_yaw(i) + math.pi / 2, [start, target(lid, CLOSE_GOAL), [*start[:2], high]])
+    yaw0_ = ph.obj_yaw(i) + math.pi / 2
+    over = _over_start(rig, lid, th0, start, high, yaw0_)
+    yaw = reachable_yaw(rig, yaw0_, [start, target(lid, CLOSE_GOAL), [*start[:2], over]])
     allowed, mat = _setup(rig, i, high, yaw)
-    rig.go([start[0], start[1], high], mat, allowed=allowed)
+    rig.go([start[0], start[1], over], mat, allowed=allowed)
     rig.line(start, allowed=allowed, step=0.04, mat=mat)
     th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG)
     p = ph.tcp_pos()
@@ -382,6 +436,19 @@ def push_closed(rig, i: int) -> float:
     return th
 
 
+def _over_start(rig, lid: Lid, th: float, start, high: float, yaw: float) -> float:
+    """tcp height from which the rod goes over the leaning lid to ``start`` behind it: ``high`` (clear
+    of the lid at any angle), else the highest reachable one in 1 cm steps down to half CLEAR over
+    the lid's top as it leans at ``th`` (a kettle 79 cm out from the robot: 34 cm was 11 mm out of
+    reach, 30 cm was not)."""
+    top = max(lid_point(lid, th, u, w)[2] for u in (0.0, lid.length) for w in (0.0, lid.thick + lid.tab_h))
+    floor = top + CLEAR / 2 + TIP_BELOW_TCP
+    for z in [high, *np.arange(high - 0.01, floor, -0.01)]:
+        if any(reaches(rig, [[start[0], start[1], z], start], ik_mod.down_mat(y)) for y in (yaw, yaw + math.pi)):
+            return float(z)
+    return high
+
+
 def clear_of_lid(rig, j: int) -> None:
     """Before lowering a held part over j: keep the hand's yaw when the kinematic check of the
     descent (every link, the fingers open as for the release) keeps off the objects it minds and
@@ -392,19 +459,39 @@ def clear_of_lid(rig, j: int) -> None:
     dont = _minded(rig, j, rig.descent_avoid)[0] | frozenset(inside(ph, j))  # and what j holds
     p = ph.tcp_pos()
     goal = placement_bottom(rig, j) + rig.hold_dz
-    path = [[p[0], p[1], z] for z in np.linspace(p[2], goal, 2 + int(max(p[2] - goal, 0.0) / 0.06))[1:]]
+    zs = np.linspace(p[2], goal, 2 + int(max(p[2] - goal, 0.0) / 0.06))[1:]
     forbid = open_lid_geoms(ph, j)
 
     def clear(yaw):
-        return path_hits(rig, [(q, ik_mod.down_mat(yaw)) for q in path], dont, fingers=0.08, forbid=forbid) == set()
+        xy = held_turned(rig, yaw)
+        return path_hits(rig, [((xy[0], xy[1], z), ik_mod.down_mat(yaw)) for z in zs], dont, fingers=0.08,
+                         forbid=forbid) == set()
     if clear(rig.yaw):
         return
     for k in (1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6):
         yaw = rig.yaw + k * math.pi / 12
         if clear(yaw):
-            rig.turn(yaw, allowed=rig.allowed(), exact=True)
+            turn_held(rig, yaw)
             return
     _lid_rule(rig, j)
+
+
+def held_turned(rig, yaw: float) -> np.ndarray:
+    """The tcp's xy that keeps the held part's centre where it is when the hand turns to ``yaw``: a rim
+    grip holds a bowl 4 cm off the tcp, and a turn about the tcp carried it off the cavity (it was put
+    in 5.7 cm off a food box's centre, tilted on the rim, and the lid closed onto it)."""
+    ph = rig.ph
+    c, p = ph.obj_pos(rig.held)[:2], ph.tcp_pos()[:2]
+    t = yaw - rig.yaw
+    rot = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+    return c + rot @ (p - c)
+
+
+def turn_held(rig, yaw: float) -> None:
+    """Turn the hand to finger yaw ``yaw`` about the held part's centre (one move, at this height)."""
+    xy, z = held_turned(rig, yaw), rig.ph.tcp_pos()[2]
+    rig.yaw = yaw
+    rig.go([xy[0], xy[1], z], ik_mod.down_mat(yaw), allowed=rig.allowed())
 
 
 def _lid_rule(rig, j: int) -> None:
@@ -426,7 +513,10 @@ def _lid_rule(rig, j: int) -> None:
     bar = [c + t * v for t in np.linspace(-geo.HAND_HALF_LEN, geo.HAND_HALF_LEN, 9)]
     others = [k for k in range(ph.n) if k != j and k != rig.held and k not in inside(ph, j)]
     if min((geo.footprint_gap_point(ph, k, q) for k in others for q in bar), default=1.0) > 0.03:
-        turn_to(rig, yaw, rig.allowed())
+        if rig.rim:  # about the held bowl's centre, the nearer of the two yaws
+            turn_held(rig, rig.yaw + (yaw - rig.yaw + math.pi / 2) % math.pi - math.pi / 2)
+        else:
+            turn_to(rig, yaw, rig.allowed())
 
 
 def _lid(rig) -> int:
