@@ -116,3 +116,29 @@ def test_a_held_descent_stops_without_pressing_the_support():
     assert abs((ph.wrist_force() - rig.tare)[2]) < 20.0
     assert np.linalg.norm(ph.tcp_pos()[:2] - ph.obj_pos(1)[:2]) < 0.015
     assert ph.obj_up(1) > 0.99
+
+
+
+
+VAL_SCENE_29 = {"objects": [  # the paper preset's val scene 29 (v2a generate --preset paper --seed 0)
+    {"file": "knife1", "name": "knife", "category": "knife", "shape": "long and thin shaped", "size": "small", "material": "plastic", "colour": "white", "3d_coords": [0.3978, -0.1285, 0.0], "orientation": [0.51625, 0.0, 0.0, 0.856438], "bbox": [0.01794, 0.156, 0.00354], "scale_factor": 0.6, "weight_gt": 70, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": True},
+    {"file": "mug1", "name": "mug", "category": "mug", "shape": "cylindrical", "size": "small", "material": "ceramic", "colour": "purple", "3d_coords": [0.459, -0.2274, 0.0], "orientation": [0.899494, 0.0, 0.0, 0.436933], "bbox": [0.05976, 0.04203, 0.05224], "scale_factor": 0.45, "weight_gt": 140, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
+    {"file": "fork1", "name": "fork", "category": "fork", "shape": "long and thin shaped", "size": "small", "material": "metal", "colour": "metallic", "3d_coords": [0.6234, -0.3052, 0.0], "orientation": [-0.564464, 0.0, 0.0, 0.825458], "bbox": [0.01716, 0.156, 0.00744], "scale_factor": 0.6, "weight_gt": 70, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": True},
+    {"file": "baking_tray1", "name": "baking tray", "category": "baking_tray", "shape": "flat", "size": "large", "material": "metal", "colour": "gray", "3d_coords": [0.549, 0.1915, 0.0], "orientation": [-0.237364, 0.0, 0.0, 0.971421], "bbox": [0.20862, 0.1395, 0.0111], "scale_factor": 0.6, "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
+    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large", "material": "metal", "colour": "blue", "3d_coords": [0.5895, -0.0058, 0.0], "orientation": [0.97549, 0.0, 0.0, 0.220046], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6, "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False}]}
+
+
+@pytest.mark.slow
+def test_a_ceramic_mug_lowered_into_a_deep_kettle_lands_whole():
+    """Val scene 29: a 5.2 cm ceramic mug into the 15 cm kettle beside a baking tray.  The lid
+    check planned the descent to the floor, which no hand yaw clears, so the hand stayed across
+    the hinge, met the standing lid 15 cm up, and the mug let go there broke (1.8 m/s).  Planned to
+    where the palm stops, a yaw clears the lid; the mug slides down the eased pads, lands whole."""
+    idx = {o["file"]: k for k, o in enumerate(VAL_SCENE_29["objects"])}
+    m, k = idx["mug1"], idx["kettle1"]
+    plan = [f"move::{k}", "move::down", "open", "move::up", f"move::{m}", "move::down", "grasp::soft", "move::up",
+            f"move::{k}", "move::down", "release"]
+    ph, out = _run(VAL_SCENE_29, "put_in", [m, k], plan)
+    assert out["symbolic"]["success"], out["symbolic"]
+    assert out["physical"]["success"], out["physical"]
+    assert not any(e[0] == "shattered" for e in out["facts"]["events"])

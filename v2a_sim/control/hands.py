@@ -198,13 +198,47 @@ def _let_go(rig, h: int) -> None:
     if rig.grip not in ("soft", "hard"):
         return
     f0 = float(ph.model.actuator_forcerange[ph.finger_act][0, 1])
-    for k in range(1, 13):
-        ph.set_fingers(FINGER_CLOSE, f0 + (1.0 - f0) * k / 12)
-        rig.tick(1, rig.allowed(h, rig.where))
+    if not _slide_out(rig, h):
+        for k in range(1, 13):
+            ph.set_fingers(FINGER_CLOSE, f0 + (1.0 - f0) * k / 12)
+            rig.tick(1, rig.allowed(h, rig.where))
     w = ph.finger_opening() / 2
     for k in range(1, 11):  # the pads back off 1 cm slowly, then open
         ph.set_fingers(w + 0.01 * k / 10, 10.0)
         rig.tick(1, rig.allowed(h, rig.where))
+
+
+SLIDE_MPS = 0.06  # m/s: a fragile part let go high in a container slides down the pads this fast
+
+
+def _slide_out(rig, h: int) -> bool:
+    """A fragile part let go in a container more than 3 cm above its floor slides down between the
+    eased pads before it leaves them: the squeeze is let off tick by tick while the part falls
+    slower than ``SLIDE_MPS``, taken up again when it falls faster, until the pads no longer touch
+    it or it rests.  Let go at once where the hand stops (the fingers on a thermos's rim, the palm
+    over a kettle's walls), glass3 fell 7-11 cm and landed at 1.2-1.5 m/s, at or past the break
+    limit, so whether it broke was a coin toss; the pads' reach (the part's top above them)
+    comes off that fall.  Impacts count from the start: the part is no longer held."""
+    ph, j = rig.ph, rig.where
+    if not rig.lowered() or not ph.scene.objects[h].aff.fragile or not goes_into(ph, h, j):
+        return False  # raised, a fragile part is dropped as the engine has it (and breaks)
+    if ph.obj_pos(h)[2] - geo.cavity(ph, j)[2] < 0.03:
+        return False
+    allowed = rig.allowed(h, j)
+    f = top = float(ph.model.actuator_forcerange[ph.finger_act][0, 1])
+    held, rig.held = rig.held, -1
+    vz_adr, free = ph.free_dadr[h] + 2, 0
+    for _ in range(150):  # at most 1.2 s
+        vz = float(ph.data.qvel[vz_adr])
+        f = min(top, f * 1.3 + 0.02) if vz < -SLIDE_MPS else f * 0.85 if vz > -SLIDE_MPS / 3 else f
+        ph.set_fingers(FINGER_CLOSE, f)
+        rig.tick(1, allowed)
+        pads = ph.pad_forces(h)
+        free = free + 1 if max(pads) < 0.02 else 0  # the pads chatter on and off while it slides
+        if free >= 4 or (f < 0.01 and ph.obj_speed(h) < 0.005):
+            break
+    rig.held = held
+    return True
 
 
 # ---------------------------------------------------------------- held-object motions

@@ -362,14 +362,39 @@ def goes_into(ph, h: int, j: int) -> bool:
     return bool(a.container and max(e[0], e[1]) <= a.opening and (not a.lid or ph.lid_angle(j) > 1.0))
 
 
-def placement_bottom(rig, j: int) -> float:
-    """Where the held object's bottom should go over j (cavity floor when it is open), or the table."""
+PALM_ABOVE_TCP = 0.045  # m: the hand body's lower face above the tcp (panda.xml: 0.1034 - 0.058)
+
+
+def placement_bottom(rig, j: int, reach: bool = True) -> float:
+    """Where the held object's bottom should go over j (cavity floor when it is open), or the table.
+
+    Into a container, no deeper than the hand can go (``reach``): the 20 x 5 cm hand body spans
+    every opening, so the tcp stays ``PALM_ABOVE_TCP`` (less 2 mm) below the top of its walls;
+    aimed at the floor, the guarded descent pressed the palm onto a pot's rim at 170-190 N."""
     ph = rig.ph
     if j < 0:
         return 0.003
     if goes_into(ph, rig.held, j):
-        return geo.cavity(ph, j)[2] + 0.005
+        _, _, floor, rim = geo.cavity(ph, j)
+        if not reach:
+            return floor + 0.005
+        if ph.scene.objects[j].aff.lid:  # open, its walls end a lid's thickness below the top
+            from ..sim.procedural import lid_thickness
+            rim -= lid_thickness(ph.scene.objects[j].bbox[2])
+        return max(floor + 0.005, rim - PALM_ABOVE_TCP + 0.002 - rig.hold_dz)
     return ph.obj_pos(j)[2] + ph.height[j] + 0.005
+
+
+def _caught(rig, j: int, bottom: float) -> bool:
+    """A part on the suction cup, inside j's opening and still more than 2 cm above where it goes,
+    caught on the opening's wall, not on a support: a 14.7 cm plate in a pot's 14.8 cm opening
+    rests on a rim hull 0.1 mm inside it and passes with one more step; held there and let go,
+    it slid off and fell 8-9 cm (1.3-1.4 m/s: broken).  The cup's lip takes the push; a finger
+    grip pushed on slides up the pads and drops the part (glass3 into mug2), so not for them."""
+    ph = rig.ph
+    z = float(ph.obj_pos(rig.held)[2])
+    return (rig.grip == "attach" and goes_into(ph, rig.held, j)
+            and bottom + 0.02 < z < geo.cavity(ph, j)[3] - 0.005)
 
 
 def lower_held(rig, j: int) -> float:
@@ -386,15 +411,21 @@ def lower_held(rig, j: int) -> float:
     rig.tick(6, rig.allowed())
     f0 = _fz(rig, 3)
     p = ph.tcp_pos()
-    n = max(1, int(math.ceil((p[2] - goal) / 0.01)))
-    hits, prev = 0, f0
-    for k in range(1, n + 1):
-        rig.go([p[0], p[1], p[2] + (goal - p[2]) * k / n], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
+    # the 1 cm steps laid towards the floor (as before the hand's reach limited them), cut at goal
+    deep = min(goal, placement_bottom(rig, j, reach=False) + rig.hold_dz)
+    n = max(1, int(math.ceil((p[2] - deep) / 0.01)))
+    zs = [z for z in (p[2] + (deep - p[2]) * k / n for k in range(1, n + 1)) if z > goal + 1e-9] + [goal]
+    hits, prev, caught = 0, f0, False
+    for z in zs:
+        rig.go([p[0], p[1], z], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
         f = _fz(rig, 2)
         # a support shows as a jump from one 1 cm step to the next; the slow drift of the reading
         # while the arm moves (up to 3 N over 5 cm) is not contact
         hits = hits + 1 if abs(f - prev) > 1.5 or (hits and abs(f - f0) > 3.0) else 0
         prev = f
+        if hits >= 2 and not caught and _caught(rig, j, bottom):
+            caught, hits = True, 0  # once per descent: caught again, it is stuck and stops there
+            continue
         if hits >= 2:
             # the held object (or the fingers) rests on something: hold where the hand is; the
             # target 2 steps lower pressed the servos 2 cm into the support (300 N on a glass's rim)
