@@ -97,3 +97,20 @@ def test_the_suction_cup_contact_is_the_cups_own():
     assert m.geom_priority[cup] > max(m.geom_priority[g] for g in obj)
     assert m.geom_condim[cup] == 6 and math.isclose(m.geom_friction[cup][2], 0.006)
     assert m.geom_priority[pad] < max(m.geom_priority[g] for g in obj)
+
+
+@pytest.mark.slow
+def test_a_small_plastic_glass_stays_between_the_pads_on_the_way():
+    """Lift and carry 25 cm: the rise and the travel are one smooth straight sweep each.  The
+    rise's chain of 8 cm stop-and-go moves and the travel's single joint-space move (the hand
+    tilts on the way) slid this 5 cm glass 10 mm along the 2 cm pads and out (a strict failure
+    of val-0001263's scene before ``Rig.sweep_line``)."""
+    rec = scene(("glass3", 0.272, 0.2113, -2.55, "small"), ("chopping_board1", 0.5208, 0.2239, 0.19, "small"))
+    rec["objects"][0]["material"] = "plastic"
+    ph = new(rec)
+    toks = "move::0 move::down grasp::hard move::up move::1".split()
+    rig, steps, fail, _ = execute(ph, parse_tokens(toks, ph.n), toks)
+    assert fail is None, steps[-1]
+    assert rig.held_now(0)
+    off = ph.tcp_mat().T @ (ph.obj_pos(0) - ph.tcp_pos())  # the glass in the hand's frame
+    assert abs(off[0]) < 0.008 and abs(off[1]) < 0.003  # on the pads (1 cm either side), centred between them

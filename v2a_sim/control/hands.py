@@ -19,7 +19,7 @@ from . import geometry as geo
 from . import ik as ik_mod
 from .moves import check_held, controller, goes_into, rise
 from .physics import FINGER_CLOSE, G
-from .rig import PhysFail, smooth
+from .rig import PhysFail
 from ..sim.suction import SUCTION_N
 
 SOFT_N, HARD_N = 18.0, 70.0
@@ -296,22 +296,8 @@ def _flip_axis(rig) -> str:
 
 
 def _sweep(rig, qs, duration: float, allowed):
-    """One smooth joint motion through the waypoints ``qs`` (qs[0] the current target): a
-    smoothstep over the whole path, piecewise linear between waypoints, led by the servos' lag;
-    yields after every tick.  A chain of separate stop-and-go moves jerked held objects loose."""
-    ph = rig.ph
-    qs = np.asarray(qs, float)
-    n = max(1, int(round(duration / ph.dt_tick)))
-    u = (len(qs) - 1) * smooth(np.arange(0, n + 2) / n).clip(0, 1)
-    k = np.minimum(u.astype(int), len(qs) - 2)
-    path = qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]
-    vel = np.gradient(path, ph.dt_tick, axis=0)
-    for row, v in zip(path[1:n + 1], vel[1:n + 1]):
-        ph.set_arm_ctrl(row + rig._lead * v)
-        rig.tick(1, allowed)
-        yield
-    ph.set_arm_ctrl(qs[-1])
-    rig.q = qs[-1].copy()
+    """:meth:`Rig.sweep` (one smooth joint motion through the waypoints ``qs``)."""
+    return rig.sweep(qs, duration, allowed)
 
 
 def _flip_plan(rig, tilts, over: int) -> tuple:

@@ -52,7 +52,12 @@ def rise(rig, allowed, z: float | None = None) -> None:
     z = rig.travel_z() if z is None else z
     if p[2] < z - 0.005:
         speed = 0.8 if rig.held < 0 else 0.3 if rig.rim else 0.45 if rig.grip == "attach" else 0.6
-        rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
+        if rig.held >= 0 and rig.grip in ("soft", "hard"):
+            # one smooth sweep peaking at 0.45 m/s: 8 cm stop-and-go steps slid a 5 cm glass 13 mm
+            # along the 2 cm pads, one sweep peaking at 0.6 m/s 7-9 mm, at 0.45 m/s 3 mm
+            rig.sweep_line([p[0], p[1], z], min(speed, 0.45), allowed)
+        else:
+            rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
 
 
 def held_travel_z(rig) -> float:
@@ -90,7 +95,10 @@ def travel(rig, xy, allowed) -> None:
     # a held object swings on the pads' torsional friction: a rim grip travels gently, any other
     # at half the free speed (a smoothstep of 40 cm at 1.2 m/s peaks near 2 g, flinging tall glasses)
     speed = 1.2 if rig.held < 0 else 0.4 if rig.rim else HELD_SPEED
-    rig.go([xy[0], xy[1], z], speed=speed, allowed=allowed, tol=0.008)
+    if rig.held >= 0 and rig.grip in ("soft", "hard"):  # a straight line at the hand's orientation (a joint-space move tilts the hand on the way)
+        rig.sweep_line([xy[0], xy[1], z], speed, allowed, tol=0.008)
+    else:
+        rig.go([xy[0], xy[1], z], speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
 

@@ -24,6 +24,7 @@ SPEED = 1.2  # m/s of the tcp on free travel
 SLOW = 0.5  # m/s near objects
 JOINT_SPEED = 6.0  # rad/s of the fastest joint in a move
 LEAD_CAP = 0.5  # at most this share of a move's own span as velocity feed-forward
+SWEEP_STEP = 0.02  # m between the IK waypoints of a smooth line (sweep_line)
 HOME, POINT = -1, -2
 _hands = None  # .hands, imported on first use (it imports this module)
 
@@ -199,6 +200,48 @@ class Rig:
             self.go(p0 + (pos - p0) * k / n, mat, speed, allowed, watch, settle=0)
         self.tick(2, allowed, watch)
         self.converge(pos, allowed, watch)
+
+    def sweep(self, qs, duration: float, allowed=frozenset()):
+        """One smooth joint motion through the waypoints ``qs`` (qs[0] the current target): a
+        smoothstep over the whole path, piecewise linear between waypoints, led by the servos' lag;
+        yields after every tick.  A chain of separate stop-and-go moves jerked held objects loose."""
+        ph = self.ph
+        qs = np.asarray(qs, float)
+        n = max(1, int(round(duration / ph.dt_tick)))
+        u = (len(qs) - 1) * smooth(np.arange(0, n + 2) / n).clip(0, 1)
+        k = np.minimum(u.astype(int), len(qs) - 2)
+        path = qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]
+        vel = np.gradient(path, ph.dt_tick, axis=0)
+        for row, v in zip(path[1:n + 1], vel[1:n + 1]):
+            ph.set_arm_ctrl(row + self._lead * v)
+            self.tick(1, allowed)
+            yield
+        ph.set_arm_ctrl(qs[-1])
+        self.q = qs[-1].copy()
+
+    def sweep_line(self, pos, speed: float, allowed=frozenset(), tol: float = 0.003, step: float = SWEEP_STEP) -> None:
+        """A straight tcp line to ``pos`` at the hand's orientation as one smooth joint motion
+        through IK waypoints ``step`` apart, each seeded by the last (the way a held object is
+        carried).  :meth:`line`'s chain of stop-and-go moves (each a smoothstep from rest) and a
+        single joint-space move (:meth:`go`: the tcp leaves the straight line and the hand
+        tilts on the way) both swung a held glass along the pads until it slid out of them.
+        Where a waypoint is out of IK's reach, :meth:`line` does the move."""
+        p0 = self.ph.tcp_pos()
+        pos = np.asarray(pos, float)
+        mat = ik_mod.down_mat(self.yaw)
+        dist = float(np.linalg.norm(pos - p0))
+        n = max(1, int(math.ceil(dist / step)))
+        qs = [self.q.copy()]
+        for k in range(1, n + 1):
+            r = self.ik.solve(p0 + (pos - p0) * k / n, mat, qs[-1])
+            if not r.ok:
+                return self.line(pos, speed, allowed)
+            qs.append(r.q)
+        span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
+        for _ in self.sweep(qs, max(1.5 * dist / speed, 1.5 * span / JOINT_SPEED, 0.024), allowed):  # speed: the peak
+            pass
+        self.tick(2, allowed)
+        self.converge(pos, allowed, True, tol)
 
     def turn(self, yaw: float, allowed=frozenset(), exact: bool = False) -> None:
         """Turn the hand (about the vertical) to a finger yaw: the nearer of yaw and yaw + pi, or ``exact``."""
