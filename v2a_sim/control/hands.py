@@ -459,6 +459,8 @@ def fill(rig, _=None) -> dict:
         raise PhysFail("already_filled", f"object {i} is already full")
     c, r, _, rim = geo.cavity(ph, i)
     rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
+    from .lids import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
+    reachable_turn(rig, [c[0], c[1], rim + 0.04], rig.allowed(i))
     rig.go([c[0], c[1], rim + 0.04], allowed=rig.allowed(i))
     set_liquid(rig, i, 0.8)
     rig.tick(25, rig.allowed(i))

@@ -399,6 +399,22 @@ def first_reachable(rig, points, mats) -> int:
     return next((k for k, mat in enumerate(mats) if reaches(rig, points, mat)), 0)
 
 
+def reachable_turn(rig, point, allowed) -> None:
+    """Before the hand (pointing down, where it is) goes to ``point``: when IK does not reach it at
+    the hand's yaw, turn in place to the nearest of yaw + pi, yaw +- pi/2 that reaches both this
+    place and ``point`` and whose turn and move keep the arm off the other objects (a kinematic
+    check); as it is when none does."""
+    from .moves import path_hits
+    p = rig.ph.tcp_pos()
+    if reaches(rig, [p, point], ik_mod.down_mat(rig.yaw)):
+        return
+    for y in (rig.yaw + math.pi, rig.yaw + math.pi / 2, rig.yaw - math.pi / 2):
+        mat = ik_mod.down_mat(y)
+        if reaches(rig, [p, point], mat) and path_hits(rig, [(p, mat), (point, mat)], allowed) == set():
+            rig.turn(y, allowed=allowed, exact=True)
+            return
+
+
 def over_lid(lid: Lid) -> float:
     """A tcp height from which the rod clears the lid at any angle."""
     return lid.hinge[2] + lid.length + lid.thick + lid.tab_h + CLEAR + TIP_BELOW_TCP
