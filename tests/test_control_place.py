@@ -142,3 +142,26 @@ def test_a_ceramic_mug_lowered_into_a_deep_kettle_lands_whole():
     assert out["symbolic"]["success"], out["symbolic"]
     assert out["physical"]["success"], out["physical"]
     assert not any(e[0] == "shattered" for e in out["facts"]["events"])
+
+
+VAL_SCENE_95 = {"objects": [  # the paper preset's val scene 95
+    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized", "material": "metal", "colour": "metallic", "3d_coords": [0.6097, -0.0944, 0.0], "orientation": [0.703113, 0.0, 0.0, 0.711078], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.5837, 0.235, 0.0], "orientation": [0.986635, 0.0, 0.0, 0.162946], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True},
+    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid", "size": "large", "material": "plastic", "colour": "blue", "3d_coords": [0.3964, -0.1844, 0.0], "orientation": [-0.920885, 0.0, 0.0, 0.389834], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6, "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
+    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.5762, 0.0799, 0.0], "orientation": [-0.959275, 0.0, 0.0, 0.282474], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "bowl2", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "ceramic", "colour": "white", "3d_coords": [0.3651, 0.1167, 0.0], "orientation": [0.844758, 0.0, 0.0, 0.535148], "bbox": [0.099, 0.099, 0.0564], "scale_factor": 0.6, "weight_gt": 300, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True}]}
+
+
+@pytest.mark.slow
+def test_a_bowl_pinched_by_its_rim_goes_into_a_pot_whole():
+    """Val scene 95: the glass bowl1 pinched by its rim (one finger outside its wall) into pot1.
+    Lowered towards the floor, the outer finger came down on the pot's rim (170 N) and tore the
+    bowl out of the pinch (slip); the fingers now stop above the walls they do not pass."""
+    idx = {o["file"]: k for k, o in enumerate(VAL_SCENE_95["objects"])}
+    b, k = idx["bowl1"], idx["pot1"]
+    plan = [f"move::{k}", "move::down", "open", "move::up", f"move::{b}", "move::down", "grasp::soft", "move::up",
+            f"move::{k}", "move::down", "release", "close"]
+    ph, out = _run(VAL_SCENE_95, "hide_in", [b, k], plan)
+    assert out["symbolic"]["success"], out["symbolic"]
+    assert out["physical"]["success"], out["physical"]
+    assert not any(e[0] == "shattered" for e in out["facts"]["events"])

@@ -397,6 +397,40 @@ def _caught(rig, j: int, bottom: float) -> bool:
             and bottom + 0.02 < z < geo.cavity(ph, j)[3] - 0.005)
 
 
+def _fingers_floor(rig, j: int) -> float:
+    """The lowest tcp height at which the fingers, as they hold the part, stay above j's walls when
+    they do not pass its opening: each finger box's lower corners against the twin's wall, found by
+    a ray from the cavity's centre just under the rim towards the corner.  A rim pinch holds a bowl
+    with one finger outside its wall: lowered into a pot the finger came down on the pot's rim
+    (170 N) and the bowl was torn out of the pinch.  -inf when the fingers pass."""
+    import mujoco
+    ph = rig.ph
+    if rig.grip not in ("soft", "hard") or not goes_into(ph, rig.held, j):
+        return -math.inf
+    m, d = ph.model, ph.data
+    c, _, _, rim = geo.cavity(ph, j)
+    if ph.scene.objects[j].aff.lid:
+        from ..sim.procedural import lid_thickness
+        rim -= lid_thickness(ph.scene.objects[j].bbox[2])
+    groups = np.array([0, 0, 0, 1, 0, 0], dtype=np.uint8)
+    gid, low, hit = np.zeros(1, dtype=np.int32), math.inf, False
+    start = np.array([c[0], c[1], rim - 0.004])
+    for g in set().union(*ph.finger_geoms):
+        size, mat = m.geom_size[g], d.geom_xmat[g].reshape(3, 3)
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                q = d.geom_xpos[g] + mat @ (size * np.array([sx, sy, 1.0]))
+                q = q if q[2] < d.geom_xpos[g][2] else d.geom_xpos[g] + mat @ (size * np.array([sx, sy, -1.0]))
+                low = min(low, float(q[2]))
+                v = np.array([q[0] - c[0], q[1] - c[1], 0.0])
+                r = float(np.linalg.norm(v))
+                if r < 1e-6:
+                    continue
+                w = mujoco.mj_ray(m, d, start, v / r, groups, 0, ph.body_of[rig.held], gid)
+                hit = hit or (w >= 0 and ph.owner[gid[0]] == j and r > w - 0.001)
+    return rim + (float(ph.tcp_pos()[2]) - low) + 0.003 if hit else -math.inf
+
+
 def lower_held(rig, j: int) -> float:
     """Guarded descent with the held object: stop at the placement height or on contact."""
     ph = rig.ph
@@ -407,7 +441,7 @@ def lower_held(rig, j: int) -> float:
         from .lids import clear_of_lid  # lid hook: the hand's long side along an open lid's hinge
         clear_of_lid(rig, j)
     bottom = placement_bottom(rig, j)
-    goal = bottom + rig.hold_dz
+    goal = max(bottom + rig.hold_dz, _fingers_floor(rig, j)) if j >= 0 else bottom + rig.hold_dz
     rig.tick(6, rig.allowed())
     f0 = _fz(rig, 3)
     p = ph.tcp_pos()
