@@ -28,6 +28,13 @@ SOFT_N, HARD_N = 18.0, 70.0
 # 18 N the 280-300 g bowls pivoted out (bowl1, bowl2), at 25 N they hold, 10 N below CRUSH_N
 RIM_SOFT_N = 25.0
 CRUSH_N = 35.0
+# ... but only just: the pinch's moment capacity is about N x RIM_ARM (the pads reach 1 cm down the
+# wall and press over part of it); bowl1 (280 g, its centre 3.9 cm off the tcp: 0.11 N m) settles
+# 15 degrees tilted in the pinch when lifted (at 25 or 30 N alike) and at 25 N it fell out of the
+# pinch in the flip (val-0003095; at 28 N it held).  So the soft rim pinch squeezes RIM_MARGIN x the
+# moment of the container's catalogue weight over RIM_ARM, at least RIM_SOFT_N, at most RIM_MAX_N
+# (5 N below CRUSH_N, which stays the limit a glass bowl breaks at)
+RIM_MARGIN, RIM_MAX_N, RIM_ARM = 1.5, 30.0, 0.005
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
 FLIP_HALF_S = {"attach": 0.8, "fingers": 1.5}  # s per half turn (over and back)
@@ -104,7 +111,7 @@ def grasp(rig, grip: str) -> dict:
             rig.grip = ""
             raise PhysFail("no_grip", f"the suction cup found no surface of object {i}")
     else:
-        force = HARD_N if grip == "hard" else RIM_SOFT_N if rig.rim else SOFT_N
+        force = HARD_N if grip == "hard" else _rim_soft_n(rig, i) if rig.rim else SOFT_N
         start = ph.finger_opening() / 2
         for k in range(1, 16):  # close over 0.12 s so the pads meet the object gently
             ph.set_fingers(start + (FINGER_CLOSE - start) * k / 15, force)
@@ -124,6 +131,15 @@ def grasp(rig, grip: str) -> dict:
     rig.held = i
     rig.hold_dz = float(ph.tcp_pos()[2] - ph.obj_pos(i)[2])
     return {"grip": grip, "pad_n": [round(f, 1) for f in ph.press_forces(i)]}
+
+
+def _rim_soft_n(rig, i: int) -> float:
+    """The soft rim pinch's squeeze: RIM_MARGIN x the moment of the container's catalogue weight
+    about the pads (its centre's horizontal distance from the tcp) over RIM_ARM, clipped to
+    [RIM_SOFT_N, RIM_MAX_N]."""
+    ph = rig.ph
+    moment = G * ph.scene.objects[i].aff.mass_g / 1000.0 * float(np.linalg.norm(ph.tcp_pos()[:2] - ph.obj_pos(i)[:2]))
+    return min(RIM_MAX_N, max(RIM_SOFT_N, RIM_MARGIN * moment / RIM_ARM))
 
 
 @controller("release")
