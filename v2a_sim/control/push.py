@@ -411,6 +411,25 @@ def _check_blocked(ph, i: int, ride) -> None:
         raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
 
 
+def _reaches(rig, p, mat) -> bool:
+    return rig.ik.solve(p, mat, rig.q).ok or rig.ik.solve(p, mat, ik_mod.REST).ok
+
+
+def _rise(rig, zt: float, allowed) -> None:
+    """Straight up to zt (IK waypoints 6 cm apart), the hand pointing down at its yaw, else at the
+    nearest yaw (15-degree steps, all round) at which IK reaches every waypoint (near the base or at the far
+    corners a stroke can end where the arm reaches the table but not the way up at that yaw)."""
+    p0 = rig.ph.tcp_pos()
+    n = max(1, int(math.ceil(abs(zt - p0[2]) / 0.06)))
+    way = [(p0[0], p0[1], p0[2] + (zt - p0[2]) * k / n) for k in range(1, n + 1)]
+    for k in sorted(range(-11, 13), key=abs):
+        y = rig.yaw + k * math.pi / 12
+        if all(_reaches(rig, w, ik_mod.down_mat(y)) for w in way):
+            rig.yaw = y
+            break
+    rig.line([p0[0], p0[1], zt], allowed=allowed, step=0.06)
+
+
 def push(rig, d: str, u: np.ndarray) -> dict:
     ph = rig.ph
     if rig.held >= 0:
@@ -429,7 +448,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     back = geo._radius_towards(ph, i, c0[:2] - u) + PUSH_GAP
     start = c0[:2] - u * back
     zt = max(c0[2] + ph.height[i] + 0.05, ph.tcp_pos()[2])  # 3 cm: a thermos's top met the pitching hand
-    rig.line([*ph.tcp_pos()[:2], zt], allowed=allowed, step=0.06)
+    _rise(rig, zt, allowed)
     ph.set_fingers(0.0)
     pose = _push_pose(rig, i, start, u, ride, allowed, zt)
     if not pose.clear:
