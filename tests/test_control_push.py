@@ -151,3 +151,30 @@ def test_push_a_pan_along_its_handle_straddles_it():
             step = out["steps"][-1]
             assert out["physical"]["success"], (yaw, d, out["physical"])
             assert ("straddle_m" in step) == (d in along), (yaw, d, step)
+
+
+def test_a_pushed_object_that_falls_over_is_a_failed_push(monkeypatch):
+    """push_dir means slid: an object the stroke knocks over (here laid on its side by hand, as a
+    tipping glass ends up) fails the push with its tilt, even if it moved one step along."""
+    import mujoco
+    from v2a_sim.control import push
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    ph = new(_scene("soda_can", 0.3))
+    stroke = push._stroke
+
+    def stroke_and_topple(rig, i, *args, **kw):
+        stroke(rig, i, *args, **kw)
+        a = rig.ph.free_qadr[i]
+        q = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(q, np.array([1.0, 0.0, 0.0]), math.pi / 2)
+        rig.ph.data.qpos[a + 2] = 0.04
+        rig.ph.data.qpos[a + 3:a + 7] = q
+        mujoco.mj_forward(rig.ph.model, rig.ph.data)
+
+    monkeypatch.setattr(push, "_stroke", stroke_and_topple)
+    out = rollout(ph, "push_dir", [0], {"direction": "left"}, ["move::0", "move::down", "move::left"])
+    assert out["physical"]["error"] == "push_failed" and "tipped over" in out["physical"]["message"], out["physical"]
+    monkeypatch.setattr(push, "_stroke", stroke)
+    ok = rollout(ph, "push_dir", [0], {"direction": "left"}, ["move::0", "move::down", "move::left"])
+    assert ok["physical"]["success"], ok["physical"]

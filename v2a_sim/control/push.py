@@ -31,6 +31,7 @@ TIP_SAFETY = 0.75  # push no higher than this share of the height at which the o
 SPEED_IN, SPEED_PUSH = 0.15, 0.08  # m/s: to just short of the face, then in contact
 CENTRE_GAIN, CENTRE_MAX = 0.5, 0.004  # per closed-loop step: that share of the hand's offset, at most 4 mm
 SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aimed)
+TIPPED_UP = 0.9  # the up axis' z below this (26 deg): fallen over, as fill's not_upright has it
 LOOK = 0.04  # steer at the push line this far ahead of the object
 YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as any: nearest to across first
 TURN_MAX = math.radians(15)  # the hand turns at most this much off its checked yaw while steering
@@ -437,7 +438,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     i = rig.where
     if i < 0:
         raise PhysFail("no_object", "the hand is not next to an object")
-    c0 = ph.obj_pos(i)
+    c0, up0 = ph.obj_pos(i), ph.obj_up(i)
     if c0[2] > 0.01:
         raise PhysFail("not_on_table", f"object {i} does not stand on the table")
     if not in_workspace(c0[:2] + STEP * u):
@@ -468,6 +469,9 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     rig.xy = tuple(ph.obj_pos(i)[:2])
     if not (0.06 <= along <= 0.14 and side <= 0.04):
         raise PhysFail("push_failed", f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
+    if ph.obj_up(i) < min(TIPPED_UP, up0 - 0.05):  # slid, the spec says; one that fell over did not
+        tilt = math.degrees(math.acos(max(-1.0, min(1.0, ph.obj_up(i)))))
+        raise PhysFail("push_failed", f"object {i} tipped over ({tilt:.0f} deg from upright) while pushed {d}")
     out = {"moved_m": [round(along, 4), round(side, 4)], "push": [round(math.degrees(pose.tilt)), round(pose.z, 4)]}
     if pose.fingers:
         out["straddle_m"] = round(2 * pose.fingers, 3)  # the fingers' opening round a handle
