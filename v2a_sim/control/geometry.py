@@ -120,11 +120,16 @@ def ray_down(ph, xy, top: float = 0.6):
     gid = np.zeros(1, dtype=np.int32)
     groups = np.array([0, 0, 0, 1, 0, 0], dtype=np.uint8)  # collision geoms only (group 3)
     arm_root = ph.model.body("link0").id
-    d = mujoco.mj_ray(ph.model, ph.data, np.array([xy[0], xy[1], top]), np.array([0.0, 0.0, -1.0]),
-                      groups, 0, arm_root, gid)
-    if d < 0 or gid[0] < 0:
-        return -1, 0.0
-    return int(ph.owner[gid[0]]), top - float(d)
+    start = top
+    for _ in range(12):  # through the arm: mj_ray excludes one body, and a hand over the part hid its top
+        d = mujoco.mj_ray(ph.model, ph.data, np.array([xy[0], xy[1], start]), np.array([0.0, 0.0, -1.0]),
+                          groups, 0, arm_root, gid)
+        if d < 0 or gid[0] < 0:
+            return -1, 0.0
+        if not ph.arm_geom[gid[0]]:
+            return int(ph.owner[gid[0]]), start - float(d)
+        start -= float(d) + 1e-4
+    return -1, 0.0
 
 
 def flat_spot(ph, i: int, patch: float = 0.01) -> tuple:
@@ -132,27 +137,57 @@ def flat_spot(ph, i: int, patch: float = 0.01) -> tuple:
 
     Rays on a grid over the footprint; a spot counts when it and its four
     neighbours ``patch`` away all hit object i within 3 mm of one height.
+    The grid is tried nearest the centre first (equal distances in grid order)
+    and the first spot that counts is taken.
     """
     c = ph.obj_pos(i)[:2]
     o = ph.scene.objects[i]
     yaw = ph.obj_yaw(i)
     ux, uy = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
-    best = None
-    for a in np.linspace(-0.4, 0.4, 9):
-        for b in np.linspace(-0.4, 0.4, 9):
-            xy = c + a * o.bbox[0] * ux + b * o.bbox[1] * uy
-            k, z = ray_down(ph, xy)
-            if k != i:
-                continue
-            ok = all(ray_down(ph, xy + patch * v)[0] == i and abs(ray_down(ph, xy + patch * v)[1] - z) < 0.003
-                     for v in (ux, -ux, uy, -uy))
-            if ok:
-                d = float(np.linalg.norm(xy - c))
-                if best is None or d < best[0]:
-                    best = (d, xy, z)
-    if best is None:
-        return None
-    return best[1], best[2]
+    top = ray_top(ph, c, 0.5 * float(np.hypot(*o.bbox[:2])) + patch)
+    steps = np.linspace(-0.4, 0.4, 9)
+    grid = [c + a * o.bbox[0] * ux + b * o.bbox[1] * uy for a in steps for b in steps]
+    for xy in sorted(grid, key=lambda p: float(np.linalg.norm(p - c))):  # stable: ties keep the grid order
+        k, z = ray_down(ph, xy, top)
+        if k == i and all(h[0] == i and abs(h[1] - z) < 0.003
+                          for h in (ray_down(ph, xy + patch * v, top) for v in (ux, -ux, uy, -uy))):
+            return xy, z
+    return None
+
+
+def ray_top(ph, xy, radius: float, top: float = 0.6) -> float:
+    """A start height for rays cast within ``radius`` of ``xy``: just under the lowest point of the
+    arm geoms above that disc (their collision boxes in world axes), at most ``top``; rays from
+    there meet no arm geom (each one met on the way costs a re-cast in :func:`ray_down`)."""
+    m, d = ph.model, ph.data
+    g = np.nonzero(ph.arm_geom)[0]
+    g = g[np.hypot(d.geom_xpos[g, 0] - xy[0], d.geom_xpos[g, 1] - xy[1]) < m.geom_rbound[g] + radius]
+    if len(g) == 0:
+        return top
+    r = d.geom_xmat[g].reshape(-1, 3, 3)
+    low = d.geom_xpos[g, 2] + np.einsum("nk,nk->n", r[:, 2, :], m.geom_aabb[g, :3]) \
+        - np.einsum("nk,nk->n", np.abs(r[:, 2, :]), m.geom_aabb[g, 3:])
+    return float(min(top, low.min() - 1e-4))
+
+
+def long_axis_spots(ph, i: int, reach: float, step: float = 0.015) -> list:
+    """(xy, height) of points on object i's long axis, ``step`` apart and at most ``reach`` from its
+    centre, nearest the centre first, whose top is flat along the axis (the rays 1 cm either way
+    along it hit i within 3 mm of the same height): where a suction cup can seal on a knife's blade
+    or a spoon's handle, narrower than :func:`flat_spot`'s square patch."""
+    ex, ey, _ = ph.scene.objects[i].bbox
+    yaw = ph.obj_yaw(i) + (0.0 if ex >= ey else math.pi / 2)
+    u = np.array([math.cos(yaw), math.sin(yaw)])
+    c = ph.obj_pos(i)[:2]
+    top = ray_top(ph, c, reach + 0.01)
+    out = []
+    for k in sorted(range(-int(reach / step), int(reach / step) + 1), key=lambda k: (abs(k), k)):
+        xy = c + k * step * u
+        hit, z = ray_down(ph, xy, top)
+        if hit == i and all(h[0] == i and abs(h[1] - z) < 0.003
+                            for h in (ray_down(ph, xy + s * 0.01 * u, top) for s in (-1.0, 1.0))):
+            out.append((xy, z))
+    return out
 
 
 def body_points(ph, i: int, z_min: float = -1.0) -> np.ndarray:

@@ -73,11 +73,20 @@ def _reapproach(rig, i: int) -> None:
     lower_at(rig, i, frozenset())
 
 
+def _at_spot(rig, i: int) -> bool:
+    """The hand stands where move::down lowered it over i (an off-centre flat patch along a knife,
+    where the cup seals as well as over the middle) and still over i's footprint."""
+    spot = getattr(rig, "spot", None)
+    return (spot is not None and spot[0] == i and rig.over() == i
+            and float(np.linalg.norm(rig.ph.tcp_pos()[:2] - np.asarray(spot[1]))) < 0.01)
+
+
 @controller("grasp")
 def grasp(rig, grip: str) -> dict:
     i = _lowered_empty(rig)
     ph = rig.ph
-    if np.linalg.norm(ph.tcp_pos()[:2] - ph.obj_pos(i)[:2]) > 0.03 + (0.06 if rig.rim else 0.0):
+    if np.linalg.norm(ph.tcp_pos()[:2] - ph.obj_pos(i)[:2]) > 0.03 + (0.06 if rig.rim else 0.0) \
+            and not (grip == "attach" and _at_spot(rig, i)):
         _reapproach(rig, i)
     rig.grip = grip
     if grip == "attach":

@@ -73,7 +73,7 @@ def _touch_top(rig, i: int, depth: float) -> list:
     ph.set_fingers(0.0)
     c = ph.obj_pos(i)
     top = c[2] + ph.height[i]
-    spot = geo.flat_spot(ph, i, patch=0.012)  # a flat patch of the top (ray cast), not a slot or a rim
+    spot = _press_spot(rig, i)  # a flat patch of the top (ray cast), not a slot or a rim
     lo = max(c[2] + 0.004, top - 0.04)  # at most 4 cm below the expected top
     if spot is not None and spot[1] > top - 0.02:  # on the top, not a ledge low down
         c = np.array([spot[0][0], spot[0][1], c[2]])
@@ -82,6 +82,9 @@ def _touch_top(rig, i: int, depth: float) -> list:
     elif ph.scene.objects[i].aff.container and not ph.scene.objects[i].aff.lid:
         lo = min(lo, max(geo.cavity(ph, i)[2] - 0.008, c[2]))  # open: down to its floor (a thin-bottomed bowl)
     rig.line([*ph.tcp_pos()[:2], top + 0.03], allowed=rig.allowed(i), step=0.06)
+    yaw = _press_yaw(rig, i, c, top + 0.03, lo)
+    if yaw is not None and abs(yaw - rig.yaw) > 1e-6:
+        rig.turn(yaw, allowed=rig.allowed(i), exact=True)
     rig.go([c[0], c[1], top + 0.03], allowed=rig.allowed(i))
     samples, z = [], top + 0.03
     touched = None
@@ -98,6 +101,37 @@ def _touch_top(rig, i: int, depth: float) -> list:
             if z < touched - depth:
                 break
     return samples
+
+
+def _press_yaw(rig, i: int, c, hi: float, lo: float):
+    """The hand's yaw for the press at c: the current one when the way down (hi to lo, closed
+    fingers) keeps the arm CHECK_MARGIN off the other objects, else the nearest of 15-degree turns
+    that does (the rim grip's yaw pointed the 20 cm hand at a stand mixer beside a bowl, and the
+    press down to the bowl's floor met it); None when none does."""
+    from . import ik as ik_mod
+    from .moves import CHECK_MARGIN, path_hits
+    for k in sorted(range(-6, 7), key=lambda k: (abs(k), k)):
+        yaw = rig.yaw + k * math.pi / 12
+        mat = ik_mod.down_mat(yaw)
+        poses = [((c[0], c[1], z), mat) for z in (hi, (hi + lo) / 2, lo)]
+        if path_hits(rig, poses, rig.allowed(i), fingers=0.0, margin=CHECK_MARGIN) == set():
+            return yaw
+    return None
+
+
+def _press_spot(rig, i: int):
+    """(xy, top height) where the fingertip presses i: where move::down lowered the hand, when the
+    hand is still there and over i (that descent was checked clear of the neighbours: moving on to
+    the patch nearest the centre put the hand body into a glass beside a chopping board, a soda can
+    beside a knife), else the flat patch nearest i's centre; None when the top has none."""
+    ph = rig.ph
+    p = ph.tcp_pos()[:2]
+    spot = getattr(rig, "spot", None)
+    if spot is not None and spot[0] == i and float(np.linalg.norm(p - np.asarray(spot[1]))) < 0.01:
+        k, z = geo.ray_down(ph, p)
+        if k == i:
+            return p, z
+    return geo.flat_spot(ph, i, patch=0.012)
 
 
 def roughness(rig) -> dict:
@@ -128,19 +162,28 @@ def roughness(rig) -> dict:
 
 def _slide_dir(rig, i: int, p, length: float) -> np.ndarray:
     """The horizontal direction (of four) along which the top stays under the fingertip longest,
-    among those whose far end the arm reaches (near the base a slide towards it may not be)."""
+    among those whose far end the arm reaches (near the base a slide towards it may not be) and,
+    of them, whose slide keeps the arm off the other objects."""
     from . import ik as ik_mod
     ph = rig.ph
     yaw = ph.obj_yaw(i)
     mat = ik_mod.down_mat(rig.yaw)
-    best, out = (-1, -1), np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    best, out = (-1, -1, -1), np.array([math.cos(yaw), math.sin(yaw), 0.0])
     for k in range(4):
         v = np.array([math.cos(yaw + k * math.pi / 2), math.sin(yaw + k * math.pi / 2), 0.0])
         hits = sum(geo.ray_down(ph, p[:2] + v[:2] * t)[0] == i for t in (0.005, 0.01, 0.015, 0.02))
-        key = (int(rig.ik.solve(p + v * length, mat, rig.q).ok), hits)
+        key = (int(rig.ik.solve(p + v * length, mat, rig.q).ok), int(_slide_clear(rig, i, p, v * length, mat)), hits)
         if key > best:
             best, out = key, v
     return out
+
+
+def _slide_clear(rig, i: int, p, d, mat) -> bool:
+    """The slide from p by d keeps the arm CHECK_MARGIN off every object but i (a knife's slide
+    towards a soda can beside it put the hand's edge on the can)."""
+    from .moves import CHECK_MARGIN, path_hits
+    poses = [(p + d * t, mat) for t in (0.5, 1.0)]
+    return path_hits(rig, poses, rig.allowed(i), fingers=0.0, margin=CHECK_MARGIN) == set()
 
 
 def elasticity(rig) -> dict:

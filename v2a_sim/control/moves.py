@@ -201,12 +201,17 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
         free = min((geo.footprint_gap_point(ph, k, spot) for k in mind), default=1.0)
         return (round(min(free, 0.05), 3), -abs(math.cos(a) - (-1.0)))  # clear first, then the robot's side
 
-    a = max((math.pi + k * math.pi / 4 for k in range(8)), key=score)
-    u = np.array([math.cos(a), math.sin(a)])
+    order = sorted((math.pi + k * math.pi / 4 for k in range(8)), key=score, reverse=True)
     ph.set_fingers(0.04)
-    rig.turn(a, allowed=rig.allowed())
-    tcp = c[:2] + u * (r - 0.01)
     top = c[2] + ph.height[j]
+    a, yaw = _clear_rim(rig, j, avoid, order, np.array(c[:2]), r, top)
+    if yaw is None:  # none checks clear: the freest rim point by the footprints, as before
+        a = order[0]
+        rig.turn(a, allowed=rig.allowed())
+    else:
+        rig.turn(yaw, allowed=rig.allowed(), exact=True)
+    u = np.array([math.cos(a), math.sin(a)])
+    tcp = c[:2] + u * (r - 0.01)
     p = ph.tcp_pos()
     rig.go([tcp[0], tcp[1], p[2]], allowed=rig.allowed())
     rig.line([tcp[0], tcp[1], top + 0.04], speed=0.8, allowed=rig.allowed(), step=0.1)
@@ -215,35 +220,82 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
     return {"yaw": round(rig.yaw, 3), "rim": True}
 
 
+CHECK_MARGIN = 0.005  # m: clearance a descent's kinematic check asks for first (the real hand ran 3-5 mm off
+# the checked path, lagging the servos or pressed aside by a fingertip, and met a can the check had cleared)
+CUP_OPENING = 0.03  # m: finger opening over a suction grasp: the 2.4 cm cup passes between the pads
+OFFSET_REACH = 0.3  # of an attach-grip part's length: how far along it an off-centre suction spot may be
+
+
+def _clear_rim(rig, j: int, avoid, order, c, r: float, top: float) -> tuple:
+    """(rim angle, finger yaw) of the first rim point of ``order`` whose descent (from the hand's
+    height to RIM_DEPTH below the rim, fingers either side of the wall) keeps every link off what
+    the lowering minds and IK reaches, first with CHECK_MARGIN to spare; (None, None) when none
+    does.  The footprint score alone put the hand's 20 cm body on a pot's lever beside a bowl,
+    or its tcp out of reach near the robot's base."""
+    z0, above = rig.ph.tcp_pos()[2], top + 0.04
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    for margin in (CHECK_MARGIN, 0.0):
+        for a in order:
+            xy = c + np.array([math.cos(a), math.sin(a)]) * (r - 0.01)
+            hi = list(np.linspace(z0, above, 2 + int((z0 - above) / 0.08))[:-1]) if z0 > above + 0.02 else []
+            path = [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, top - RIM_DEPTH, 4)]]
+            for yy in sorted((near(a), near(a + math.pi)), key=lambda y: abs(y - rig.yaw)):
+                if _descent_clear(rig, j, avoid, path, len(hi), yy, 0.08, margin, sweep=False) \
+                        and _rim_close_clear(rig, j, avoid, path[-1], yy, margin):
+                    return a, yy
+    return None, None
+
+
+def _rim_close_clear(rig, j: int, avoid, p, yaw: float, margin: float) -> bool:
+    """The fingers closing on the wall at the rim pose p keep off the others (a food box's lever
+    stood between the outer finger and a bowl)."""
+    from . import ik as ik_mod
+    mat = ik_mod.down_mat(yaw)
+    end = rig.ik.solve(p, mat, rig.q)
+    end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
+    dont = _minded(rig, j, avoid)[0]
+    return all(path_hits(rig, [(p, mat, dont)], dont, fingers=w, q0=end.q, margin=margin) == set()
+               for w in (0.05, 0.02))
+
+
 def lower_at(rig, j: int, avoid) -> dict:
     ph = rig.ph
-    rig.rim = False
+    rig.rim, rig.spot = False, None
     if rim_grip(ph, j):
         return lower_at_rim(rig, j, avoid)
-    straddle = geo.straddles(ph, j) and ph.scene.objects[j].aff.grip != "attach"
-    ph.set_fingers(0.04)
+    attach = ph.scene.objects[j].aff.grip == "attach"
+    straddle = geo.straddles(ph, j) and not attach
+    # over a suction grasp the fingers only clear the cup (6.4 cm across their backs, not 11.4 cm:
+    # open wide they met a soda can or a kettle's lever beside a knife the cup reaches)
+    fingers = CUP_OPENING if attach else 0.08
+    ph.set_fingers(fingers / 2)
     c = ph.obj_pos(j)
     z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
-    if ph.scene.objects[j].aff.grip == "attach" and not straddle:
-        spot = geo.flat_spot(ph, j)  # where the suction cup can seal, near the centre of mass
-        if spot is not None and np.linalg.norm(spot[0] - c[:2]) < 0.03:
-            c = np.array([spot[0][0], spot[0][1], c[2]])
-            z = spot[1] + HOVER
-    above = c[2] + ph.height[j] + 0.04
+    spot = geo.flat_spot(ph, j) if attach else None
+    if spot is not None and np.linalg.norm(spot[0] - c[:2]) < 0.03:  # where the cup seals, near the centre of mass
+        c = np.array([spot[0][0], spot[0][1], c[2]])
+        z = spot[1] + HOVER
+    above = ph.obj_pos(j)[2] + ph.height[j] + 0.04
     free = not straddle or geo.narrow_yaw(ph, j)[1] > 0.8 * max(ph.scene.objects[j].bbox[:2])
-    # the cup's guarded descent: the extended cup reaches about 1.1 cm below the tcp, so from HOVER it
-    # seals a few mm lower (3 cm, checked before, put the wrist into tall neighbours the hand never meets)
-    low = z - (CUP_DESCENT if ph.scene.objects[j].aff.grip == "attach" and not straddle else 0.0)
     top = ph.tcp_pos()[2]
 
-    def descent(xy):  # the whole descent is checked: from the hand's height (travel) down to z
+    def descent(xy, zz=z):  # the whole descent is checked: from the hand's height (travel) down to zz
+        # the cup's guarded descent: the extended cup reaches about 1.1 cm below the tcp, so from HOVER it
+        # seals a few mm lower (3 cm, checked before, put the wrist into tall neighbours the hand never meets)
+        low = zz - (CUP_DESCENT if attach else 0.0)
         hi = list(np.linspace(top, above, 2 + int((top - above) / 0.08))[:-1]) if top > above + 0.02 else []
-        return [(xy[0], xy[1], zz) for zz in [*hi, *np.linspace(above, low, 4)]], len(hi)
+        return [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, low, 4)]], len(hi)
 
     path, n_high = descent(c)
-    yaw = _clear_yaw(rig, j, avoid, path, free, n_high)
+    yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (CHECK_MARGIN,) if attach else (CHECK_MARGIN, 0.0))
     if yaw is None and straddle:  # no clear yaw across the narrow side: any yaw the fingers pass the body at
         yaw, c = _wide_straddle(rig, j, avoid, z, descent)
+    if yaw is None and attach:  # no roomy yaw over the centre: a spot farther along the part, else a tight one
+        for margin in (CHECK_MARGIN, 0.0):
+            if yaw is None and margin == 0.0:
+                yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (0.0,))
+            if yaw is None:
+                yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin)
     if yaw is None:
         yaw = _reachable_yaw(rig, [path[-1], path[n_high]], geo.approach_yaws(ph, j, avoid)[0], free)
     rig.turn(yaw, allowed=rig.allowed(), exact=True)
@@ -252,7 +304,25 @@ def lower_at(rig, j: int, avoid) -> dict:
     if p[2] > above + 0.02:
         rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1)
     rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04)
+    rig.spot = (j, (float(c[0]), float(c[1])))  # where the hand came down at j (grasp::attach seals there)
     return {"yaw": round(rig.yaw, 3), "straddle": straddle}
+
+
+def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float) -> tuple:
+    """(yaw, centre, tcp height) over the first flat patch along the part's long axis, nearest its
+    centre first and at most OFFSET_REACH of its length from it, whose descent checks clear; (None,
+    c, z) when none is.  A knife beside a soda can: over its middle every yaw of the 5 cm wide hand
+    met the can; 4.5 cm along the blade the hand passes beside it."""
+    ph = rig.ph
+    reach = OFFSET_REACH * max(ph.scene.objects[j].bbox[:2])
+    for xy, sz in geo.long_axis_spots(ph, j, reach):
+        if np.linalg.norm(xy - c[:2]) < 0.01:
+            continue  # the centre spot, already checked
+        path, n_high = descent(xy, sz + HOVER)
+        yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (margin,))
+        if yaw is not None:
+            return yaw, np.array([xy[0], xy[1], c[2]]), sz + HOVER
+    return None, c, z
 
 
 def _minded(rig, j: int, avoid) -> tuple:
@@ -264,7 +334,8 @@ def _minded(rig, j: int, avoid) -> tuple:
     return dont, (dont - {j} if j not in rig.allowed() else dont)
 
 
-def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0):
+def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: float = 0.08,
+               margins=(None, 0.0)):
     """Approach yaw for lowering at j along ``path`` (its first ``n_high`` points the descent from
     the hand's height to above the object): the first of the geometric candidates
     (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
@@ -274,15 +345,21 @@ def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0):
     order; None when none is clear."""
     cands = geo.approach_yaws(rig.ph, j, avoid)
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    order = []
     for y in cands:
         turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
-        for _, yy in sorted(((q, near(y + t)) for q, t in turns), key=lambda v: (v[0], abs(v[1] - rig.yaw))):
-            if _descent_clear(rig, j, avoid, path, n_high, yy):
+        order += [yy for _, yy in sorted(((q, near(y + t)) for q, t in turns),
+                                         key=lambda v: (v[0], abs(v[1] - rig.yaw)))]
+    for margin in margins:  # a yaw with room for the servos' tracking error first
+        margin = CHECK_MARGIN if margin is None else margin
+        for yy in order:
+            if _descent_clear(rig, j, avoid, path, n_high, yy, fingers, margin):
                 return yy
     return None
 
 
-def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float) -> bool:
+def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: float = 0.08,
+                   margin: float = 0.0, sweep: bool = True) -> bool:
     """The descent along ``path`` at finger yaw ``yaw`` is reachable (its last pose and the one
     above the object, from the current or the rest posture, as the IK-only choice) and keeps
     every link off what the lowering minds."""
@@ -293,15 +370,15 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float) -> bool:
     dont, above = _minded(rig, j, avoid)
     poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
     forbid = open_lid_geoms(rig.ph, j)
-    if path_hits(rig, poses, dont, fingers=0.08, forbid=forbid) != set():
+    if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin) != set():
         return False
-    if not geo.straddles(rig.ph, j):
+    if not sweep or not geo.straddles(rig.ph, j):
         return True
     # the fingers then close on the sides: what stands between a finger and the body is swept too
     width = min(geo.grip_width(rig.ph, j, yaw, path[-1][2] - 0.02), 0.08)
     end = rig.ik.solve(path[-1], mat, rig.q)
     end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
-    return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q) == set()
+    return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin) == set()
 
 
 def open_lid_geoms(ph, j: int) -> frozenset:
@@ -418,13 +495,22 @@ def _fz(rig, ticks: int) -> float:
 _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
 
 
-def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None):
+def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0):
     """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
     orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
     joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
     it; None when a pose is out of reach.  Contacts with the geoms ``forbid`` (an open lid of an
     allowed object) count wherever they are.  ``q0``: the joints the path starts from (default the
-    current target)."""
+    current target).  ``margin``: near misses closer than this count as touches (the arm's collision
+    margins raised that much for the check only, restored before returning)."""
+    if margin > 0.0:
+        m, arm = rig.ph.model, rig.ph.arm_geom
+        keep = m.geom_margin[arm].copy()
+        m.geom_margin[arm] = np.maximum(keep, margin)
+        try:
+            return path_hits(rig, poses, allowed, fingers, forbid, q0)
+        finally:
+            m.geom_margin[arm] = keep
     import mujoco
     from . import ik as ik_mod
     ph = rig.ph

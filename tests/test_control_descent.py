@@ -1,0 +1,84 @@
+"""The empty hand's descent next to a tall neighbour (moves.lower_at) and the measurements after it.
+
+A 15.6 cm knife lies 1.4 cm from a soda can (the val split's scene 4): over the knife's middle
+every yaw of the 5 cm wide hand meets the can, so the hand comes down over a spot farther along
+the blade, the suction cup seals there, and a fingertip measurement presses at that spot
+instead of moving back over the middle.  Outcomes are read from the simulated state.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from test_control_grasp import scene  # noqa: E402
+from v2a_sim.control import geometry as geo  # noqa: E402
+from v2a_sim.control import moves  # noqa: E402
+from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.rig import Rig  # noqa: E402
+from v2a_sim.control.rollout import rollout  # noqa: E402
+
+KNIFE_BY_CAN = (("knife1", 0.404, -0.257, 2.902, "large"), ("soda_can", 0.444, -0.283, 0.4, "large"))
+
+
+def _knife_by_can():
+    rec = scene(*KNIFE_BY_CAN)
+    assert max(rec["objects"][0]["bbox"][:2]) > 0.12 and rec["objects"][1]["bbox"][2] > 0.07
+    return rec
+
+
+def test_ray_down_sees_the_part_under_the_hand():
+    """mj_ray excludes one body only: with the hand over the knife the rays met the arm, so no flat
+    spot was ever found under a hand (the suction spot and the press spot fell back to the centre)."""
+    rec = _knife_by_can()
+    ph = new(rec)
+    rig = Rig(ph)
+    moves.move_to(rig, 0)
+    c = ph.obj_pos(0)[:2]
+    assert np.linalg.norm(ph.tcp_pos()[:2] - c) < 0.01
+    k, z = geo.ray_down(ph, c)
+    assert k == 0 and 0.0 < z < 0.01
+    assert geo.long_axis_spots(ph, 0, 0.045), "the blade is flat along its axis"
+
+
+def test_knife_beside_a_can_is_lifted_from_along_its_blade():
+    rec = _knife_by_can()
+    out = rollout(new(rec), "pick_up", [0], {}, "move::0 avoid::1 move::down grasp::attach move::up")
+    assert out["physical"]["success"], out["physical"]
+    down = out["steps"][2]
+    assert down["ok"]
+
+
+def test_roughness_presses_where_the_hand_came_down():
+    rec = _knife_by_can()
+    out = rollout(new(rec), "measure_roughness", [0], {}, "move::0 avoid::1 move::down measure::roughness")
+    assert out["physical"]["success"], out["physical"]
+
+
+def test_check_margin_leaves_the_model_as_it_was():
+    rec = _knife_by_can()
+    ph = new(rec)
+    rig = Rig(ph)
+    moves.move_to(rig, 0)
+    before = ph.model.geom_margin.copy()
+    from v2a_sim.control import ik as ik_mod
+    p = ph.obj_pos(1) + [0.0, 0.0, 0.05]
+    near = moves.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
+    assert np.array_equal(before, ph.model.geom_margin)
+    assert near == moves.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
+
+
+def test_bowl_rim_grip_keeps_the_hand_off_a_pots_lever():
+    """The rim point with the most footprint clearance put the 20 cm hand on pot1's lid lever (val
+    scene 395); the rim points are now checked kinematically, the closing fingers too."""
+    rec = scene(("pot1", 0.373, -0.098, 3.005, "small"), ("bowl2", 0.543, 0.027, 5.798, "small"))
+    out = rollout(new(rec), "pick_up", [1], {}, "move::1 move::down grasp::soft move::up")
+    assert out["physical"]["success"], out["physical"]
+
+
+def test_roughness_in_a_bowl_turns_the_hand_off_a_stand_mixer():
+    """The rim grip's yaw pointed the hand at a stand mixer; the press into the bowl turns it first."""
+    rec = scene(("bowl2", 0.336, 0.071, 0.443, "large"), ("blender1", 0.527, 0.066, 4.562, "large"))
+    out = rollout(new(rec), "measure_roughness", [0], {}, "move::0 move::down measure::roughness")
+    assert out["physical"]["success"], out["physical"]
