@@ -222,6 +222,8 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
 
 CHECK_MARGIN = 0.005  # m: clearance a descent's kinematic check asks for first (the real hand ran 3-5 mm off
 # the checked path, lagging the servos or pressed aside by a fingertip, and met a can the check had cleared)
+MARGINS = (CHECK_MARGIN, CHECK_MARGIN / 2, 0.0)  # tried in turn: the roomiest pose first (a glass beside a
+# pot: a yaw checked with 0.1 mm to spare met the pot's rim; one with 2.5 mm passed)
 CUP_OPENING = 0.03  # m: finger opening over a suction grasp: the 2.4 cm cup passes between the pads
 OFFSET_REACH = 0.3  # of an attach-grip part's length: how far along it an off-centre suction spot may be
 
@@ -234,7 +236,7 @@ def _clear_rim(rig, j: int, avoid, order, c, r: float, top: float) -> tuple:
     or its tcp out of reach near the robot's base."""
     z0, above = rig.ph.tcp_pos()[2], top + 0.04
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
-    for margin in (CHECK_MARGIN, 0.0):
+    for margin in MARGINS:
         for a in order:
             xy = c + np.array([math.cos(a), math.sin(a)]) * (r - 0.01)
             hi = list(np.linspace(z0, above, 2 + int((z0 - above) / 0.08))[:-1]) if z0 > above + 0.02 else []
@@ -287,13 +289,13 @@ def lower_at(rig, j: int, avoid) -> dict:
         return [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, low, 4)]], len(hi)
 
     path, n_high = descent(c)
-    yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (CHECK_MARGIN,) if attach else (CHECK_MARGIN, 0.0))
+    yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, MARGINS[:1] if attach else MARGINS)
     if yaw is None and straddle:  # no clear yaw across the narrow side: any yaw the fingers pass the body at
         yaw, c = _wide_straddle(rig, j, avoid, z, descent)
-    if yaw is None and attach:  # no roomy yaw over the centre: a spot farther along the part, else a tight one
-        for margin in (CHECK_MARGIN, 0.0):
-            if yaw is None and margin == 0.0:
-                yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (0.0,))
+    if yaw is None and attach:  # no roomy yaw over the centre: a spot farther along the part, else a tighter one
+        for margin in MARGINS:
+            if yaw is None and margin < CHECK_MARGIN:
+                yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (margin,))
             if yaw is None:
                 yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin)
     if yaw is None:
@@ -335,7 +337,7 @@ def _minded(rig, j: int, avoid) -> tuple:
 
 
 def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: float = 0.08,
-               margins=(None, 0.0)):
+               margins=MARGINS):
     """Approach yaw for lowering at j along ``path`` (its first ``n_high`` points the descent from
     the hand's height to above the object): the first of the geometric candidates
     (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
@@ -351,7 +353,6 @@ def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: f
         order += [yy for _, yy in sorted(((q, near(y + t)) for q, t in turns),
                                          key=lambda v: (v[0], abs(v[1] - rig.yaw)))]
     for margin in margins:  # a yaw with room for the servos' tracking error first
-        margin = CHECK_MARGIN if margin is None else margin
         for yy in order:
             if _descent_clear(rig, j, avoid, path, n_high, yy, fingers, margin):
                 return yy
