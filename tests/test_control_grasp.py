@@ -15,7 +15,8 @@ from v2a_sim.sim import meshes, objects  # noqa: E402
 from v2a_sim.sim.sampler import variant_object  # noqa: E402
 
 SCALE = {"large": 0.6, "small": 0.45}
-needs_pack = pytest.mark.skipif(meshes.pack_dir() is None, reason="needs the SHOP-VRB pack")
+needs_pack = pytest.mark.skipif(meshes.pack_dir() is None or meshes.mode() == "procedural",
+                                reason="needs the SHOP-VRB pack's meshes")
 
 
 def scene(*placed, seed: int = 0) -> dict:
