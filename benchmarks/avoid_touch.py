@@ -87,7 +87,7 @@ def plot(rows, path: str) -> None:
     ax.set_ylabel("share touched")
     ax.set_ylim(0, 1)
     ax.legend()
-    ax.set_title("move::down without its avoid: does the hand meet the neighbour?")
+    ax.set_title("move::down without its avoid: is the neighbour touched?", fontsize=10)
     fig.tight_layout()
     tmp = path + ".tmp.png"
     fig.savefig(tmp, dpi=110)

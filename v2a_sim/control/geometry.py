@@ -31,6 +31,29 @@ def footprint_gap(ph, i: int, j: int) -> float:
     return d - _radius_towards(ph, i, pj) - _radius_towards(ph, j, pi)
 
 
+def engine_gap(ph, i: int, j: int) -> float:
+    """The engine's footprint gap between i and j (its yaw-turned bounding rectangles,
+    engine.geometry) where the twin has them now: the gap its clearance rule reads."""
+    from engine import geometry as eg
+    a, b = (eg.rect_footprint(*map(float, ph.obj_pos(k)[:2]), ph.obj_yaw(k), *ph.scene.objects[k].bbox[:2])
+            for k in (i, j))
+    return float(eg.fp_gap(a, b))
+
+
+def clearance() -> float:
+    """The gripper's clearance of the catalogue (``gripper_clearance_m``): a neighbour nearer the
+    target than this is a close one, which a lowering minds only when the plan avoids it."""
+    from engine import catalogue
+    return float(catalogue.load().constants["gripper_clearance_m"])
+
+
+def minded_near(ph, i: int, j: int, avoid) -> bool:
+    """Whether a lowering at i looks out for j: j is avoided, or beyond the clearance by the
+    engine's own footprint gap (the bounding-circle gap read up to 5 cm more, so the hand
+    dodged neighbours the engine calls close, and corrupted plans without their avoid passed)."""
+    return j in avoid or engine_gap(ph, i, j) >= clearance()
+
+
 def footprint_gap_point(ph, i: int, xy) -> float:
     """Approximate distance from a point to object i's footprint (negative inside)."""
     p = ph.obj_pos(i)[:2]
@@ -74,7 +97,7 @@ def hand_clearance(ph, i: int, yaw: float, others) -> float:
     return best
 
 
-def approach_yaw(ph, i: int, avoid, clearance: float = 0.04) -> float:
+def approach_yaw(ph, i: int, avoid) -> float:
     """Finger yaw for lowering at object i, turned away from the objects the controller must mind.
 
     As the engine's rule: a neighbour whose footprint is farther than the
@@ -84,15 +107,15 @@ def approach_yaw(ph, i: int, avoid, clearance: float = 0.04) -> float:
     the hand's way.  Yaws are tried in 15-degree steps (within 30 degrees of
     the narrow axis when the fingers must straddle an elongated object).
     """
-    return approach_yaws(ph, i, avoid, clearance)[0]
+    return approach_yaws(ph, i, avoid)[0]
 
 
-def approach_yaws(ph, i: int, avoid, clearance: float = 0.04) -> list:
+def approach_yaws(ph, i: int, avoid) -> list:
     """The candidate yaws of :func:`approach_yaw`, best first."""
     base, width = narrow_yaw(ph, i)
     if width > FINGER_SPAN:  # too wide to put the fingers either side: the table's x axis
         base = 0.0
-    mind = [j for j in range(ph.n) if j != i and (j in avoid or footprint_gap(ph, i, j) >= clearance)]
+    mind = [j for j in range(ph.n) if j != i and minded_near(ph, i, j, avoid)]
     elongated = straddles(ph, i) and width < 0.8 * max(ph.scene.objects[i].bbox[:2])
     span = 2 if elongated else 6
     cands = [base + k * math.pi / 12 for k in range(-span, span + 1)]

@@ -201,7 +201,7 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
     c = ph.obj_pos(j)
     o = ph.scene.objects[j]
     r = min(o.bbox[0], o.bbox[1]) / 2.0
-    mind = [k for k in range(ph.n) if k != j and (k in avoid or geo.footprint_gap(ph, j, k) >= 0.04)]
+    mind = [k for k in range(ph.n) if k != j and geo.minded_near(ph, j, k, avoid)]
 
     def score(a):
         u = np.array([math.cos(a), math.sin(a)])
@@ -341,8 +341,7 @@ def _minded(rig, j: int, avoid) -> tuple:
     """(objects the lowering at j must not touch at its last pose, and before it: the open fingers
     also stay off j until then); a close neighbour not in ``avoid`` is not looked for."""
     ph = rig.ph
-    dont = frozenset({j} | {k for k in range(ph.n) if k != j and k not in avoid
-                            and geo.footprint_gap(ph, j, k) < 0.04} | rig.allowed())
+    dont = frozenset({j} | {k for k in range(ph.n) if k != j and not geo.minded_near(ph, j, k, avoid)} | rig.allowed())
     return dont, (dont - {j} if j not in rig.allowed() else dont)
 
 
