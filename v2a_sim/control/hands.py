@@ -253,16 +253,18 @@ def _slide_out(rig, h: int) -> bool:
     f = top = float(ph.model.actuator_forcerange[ph.finger_act][0, 1])
     held, rig.held = rig.held, -1
     vz_adr, free = ph.free_dadr[h] + 2, 0
-    for _ in range(150):  # at most 1.2 s
-        vz = float(ph.data.qvel[vz_adr])
-        f = min(top, f * 1.3 + 0.02) if vz < -SLIDE_MPS else f * 0.85 if vz > -SLIDE_MPS / 3 else f
-        ph.set_fingers(FINGER_CLOSE, f)
-        rig.tick(1, allowed)
-        pads = ph.pad_forces(h)
-        free = free + 1 if max(pads) < 0.02 else 0  # the pads chatter on and off while it slides
-        if free >= 4 or (f < 0.01 and ph.obj_speed(h) < 0.005):
-            break
-    rig.held = held
+    try:  # a failure inside (touched, timeout) leaves the rig holding what it held
+        for _ in range(150):  # at most 1.2 s
+            vz = float(ph.data.qvel[vz_adr])
+            f = min(top, f * 1.3 + 0.02) if vz < -SLIDE_MPS else f * 0.85 if vz > -SLIDE_MPS / 3 else f
+            ph.set_fingers(FINGER_CLOSE, f)
+            rig.tick(1, allowed)
+            pads = ph.pad_forces(h)
+            free = free + 1 if max(pads) < 0.02 else 0  # the pads chatter on and off while it slides
+            if free >= 4 or (f < 0.01 and ph.obj_speed(h) < 0.005):
+                break
+    finally:
+        rig.held = held
     return True
 
 
