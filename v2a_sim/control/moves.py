@@ -52,7 +52,10 @@ def rise(rig, allowed, z: float | None = None) -> None:
     z = rig.travel_z() if z is None else z
     if p[2] < z - 0.005:
         speed = 0.8 if rig.held < 0 else 0.3 if rig.rim else 0.45 if rig.grip == "attach" else 0.6
-        if rig.held >= 0 and rig.grip in ("soft", "hard"):
+        if getattr(rig, "tilt", 0.0):  # lowered leaning (tilt.py): keep the lean beside the obstacle, level on the way up
+            from .tilt import tilted_rise
+            tilted_rise(rig, allowed, z, min(speed, 0.45))
+        elif rig.held >= 0 and rig.grip in ("soft", "hard"):
             # one smooth sweep peaking at 0.45 m/s: 8 cm stop-and-go steps slid a 5 cm glass 13 mm
             # along the 2 cm pads, one sweep peaking at 0.6 m/s 7-9 mm, at 0.45 m/s 3 mm
             rig.sweep_line([p[0], p[1], z], min(speed, 0.45), allowed)
@@ -272,7 +275,7 @@ def _rim_close_clear(rig, j: int, avoid, p, yaw: float, margin: float) -> bool:
 
 def lower_at(rig, j: int, avoid) -> dict:
     ph = rig.ph
-    rig.rim, rig.spot = False, None
+    rig.rim, rig.spot, rig.tilt = False, None, 0.0
     if rim_grip(ph, j):
         return lower_at_rim(rig, j, avoid)
     attach = ph.scene.objects[j].aff.grip == "attach"
@@ -302,6 +305,13 @@ def lower_at(rig, j: int, avoid) -> dict:
     yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, MARGINS[:1] if attach else MARGINS)
     if yaw is None and straddle:  # no clear yaw across the narrow side: any yaw the fingers pass the body at
         yaw, c = _wide_straddle(rig, j, avoid, z, descent)
+    tilt = 0.0
+    if yaw is None and straddle:  # no pointing-down descent is clear: a hand leaning about its finger axis
+        from .tilt import tilted_yaw
+        path, n_high = descent(c)
+        found = tilted_yaw(rig, j, avoid, path, n_high, _yaw_order(rig, j, avoid, free))
+        if found is not None:
+            yaw, tilt = found
     if yaw is None and attach:  # no roomy yaw over the centre: a spot farther along the part, else a tighter one
         for margin in MARGINS:
             if yaw is None and margin < CHECK_MARGIN:
@@ -310,14 +320,24 @@ def lower_at(rig, j: int, avoid) -> dict:
                 yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin)
     if yaw is None:
         yaw = _reachable_yaw(rig, [path[-1], path[n_high]], geo.approach_yaws(ph, j, avoid)[0], free)
-    rig.turn(yaw, allowed=rig.allowed(), exact=True)
+    mat = None
+    if tilt:
+        from .tilt import mat as tilt_mat
+        mat, rig.yaw = tilt_mat(yaw, tilt), yaw
+        rig.go(ph.tcp_pos(), mat, allowed=rig.allowed())
+    else:
+        rig.turn(yaw, allowed=rig.allowed(), exact=True)
     p = ph.tcp_pos()
-    rig.go([c[0], c[1], p[2]], allowed=rig.allowed())
+    rig.go([c[0], c[1], p[2]], mat, allowed=rig.allowed())
     if p[2] > above + 0.02:
-        rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1)
-    rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04)
+        rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1, mat=mat)
+    rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04, mat=mat)
+    rig.tilt = tilt
     rig.spot = (j, (float(c[0]), float(c[1])))  # where the hand came down at j (grasp::attach seals there)
-    return {"yaw": round(rig.yaw, 3), "straddle": straddle}
+    out = {"yaw": round(rig.yaw, 3), "straddle": straddle}
+    if tilt:
+        out["tilt"] = round(tilt, 3)
+    return out
 
 
 def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float) -> tuple:
@@ -354,13 +374,7 @@ def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: f
     beyond the clearance; a close neighbour not in ``avoid`` is not looked for, as the engine
     has it), and the open fingers off the object itself until the last pose, every candidate in
     order; None when none is clear."""
-    cands = geo.approach_yaws(rig.ph, j, avoid)
-    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
-    order = []
-    for y in cands:
-        turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
-        order += [yy for _, yy in sorted(((q, near(y + t)) for q, t in turns),
-                                         key=lambda v: (v[0], abs(v[1] - rig.yaw)))]
+    order = _yaw_order(rig, j, avoid, free)
     for margin in margins:  # a yaw with room for the servos' tracking error first
         for yy in order:
             if _descent_clear(rig, j, avoid, path, n_high, yy, fingers, margin):
@@ -368,13 +382,25 @@ def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: f
     return None
 
 
+def _yaw_order(rig, j: int, avoid, free: bool) -> list:
+    """The candidate finger yaws of :func:`_clear_yaw`, in the order it tries them."""
+    cands = geo.approach_yaws(rig.ph, j, avoid)
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    order = []
+    for y in cands:
+        turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
+        order += [yy for _, yy in sorted(((q, near(y + t)) for q, t in turns),
+                                         key=lambda v: (v[0], abs(v[1] - rig.yaw)))]
+    return order
+
+
 def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: float = 0.08,
-                   margin: float = 0.0, sweep: bool = True) -> bool:
+                   margin: float = 0.0, sweep: bool = True, mat=None) -> bool:
     """The descent along ``path`` at finger yaw ``yaw`` is reachable (its last pose and the one
     above the object, from the current or the rest posture, as the IK-only choice) and keeps
     every link off what the lowering minds."""
     from . import ik as ik_mod
-    mat = ik_mod.down_mat(yaw)
+    mat = ik_mod.down_mat(yaw) if mat is None else mat  # a leaning hand (tilt.py) passes its own
     if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in (path[-1], path[n_high])):
         return False
     dont, above = _minded(rig, j, avoid)

@@ -1,0 +1,49 @@
+"""Tilted lowerings (v2a_sim/control/tilt.py): an object beside a container whose lid stands open.
+
+Layouts of paper-dataset test instructions (put_in / hide_in): the container is opened first and its
+lid stands at its stop, leaning over the hinge side; the glass to put in stands a few cm beside it.
+No pointing-down descent at the glass is clear (the 20 x 6 cm hand body meets the lid panel or its
+lever at every yaw): the hand leans about its finger axis, grasps, rises (levelling on the way, the
+kettle case first 2-4 cm aside), and the glass goes in.  Before tilt.py both failed touched:move:target.
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from v2a_sim.control import tilt  # noqa: E402
+from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.rollout import physical  # noqa: E402
+from v2a_sim.sim import meshes  # noqa: E402
+
+SCENES = json.load(open(os.path.join(os.path.dirname(__file__), "data", "tilt_scenes.json")))
+CASES = {  # scene, task, targets, plan, the lowering at the glass (its step index)
+    "pot1-glass3": ("put_in", [1, 0], "move::0 avoid::1 move::down open move::up move::1 avoid::0 move::down "
+                    "grasp::hard move::up move::0 release", 7),
+    "kettle1-glass4": ("hide_in", [4, 2], "move::2 avoid::3 avoid::4 move::down open move::up move::4 avoid::2 "
+                       "move::down grasp::soft move::up move::2 avoid::3 move::down release close", 8),
+}
+
+
+@pytest.mark.skipif(meshes.pack_dir() is None or os.environ.get("V2A_MESHES") == "procedural",
+                    reason="the layouts are the dataset's, on the pack meshes")
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_leaning_grasp_beside_an_open_lid(name):
+    task, targets, plan, k = CASES[name]
+    ph = new(SCENES[name])
+    v, steps, _ = physical(ph, plan, task, targets, {})
+    assert v.success, (v, steps[-1])
+    lowering = steps[k]
+    assert lowering["token"] == "move::down", lowering
+    assert abs(lowering.get("tilt", 0.0)) >= min(tilt.TILTS) - 1e-9, lowering
+
+
+def test_knots_level_the_hand():
+    import numpy as np
+    poses = tilt._knots([((0.5, 0.0, 0.05), 0.3, 0.4), ((0.5, 0.0, 0.15), 0.3, 0.4), ((0.5, 0.0, 0.30), 0.3, 0.0)])
+    assert np.allclose(poses[-1][1], tilt.mat(0.3, 0.0)) and np.allclose(poses[0][1], tilt.mat(0.3, 0.4))
+    assert np.allclose(poses[-1][0], (0.5, 0.0, 0.30))
