@@ -26,6 +26,9 @@ CASES = {  # scene, task, targets, plan, the lowering at the glass (its step ind
                     "grasp::hard move::up move::0 release", 7),
     "kettle1-glass4": ("hide_in", [4, 2], "move::2 avoid::3 avoid::4 move::down open move::up move::4 avoid::2 "
                        "move::down grasp::soft move::up move::2 avoid::3 move::down release close", 8),
+    # a mug: the off-axis straddle beside its handle, leaning
+    "pot1-mug1": ("hide_in", [1, 2], "move::2 avoid::1 move::down open move::up move::1 avoid::2 move::down "
+                  "grasp::soft move::up move::2 move::down release close", 7),
 }
 
 

@@ -312,6 +312,11 @@ def lower_at(rig, j: int, avoid) -> dict:
         found = tilted_yaw(rig, j, avoid, path, n_high, _yaw_order(rig, j, avoid, free))
         if found is not None:
             yaw, tilt = found
+        else:
+            from .tilt import tilted_wide
+            found = tilted_wide(rig, j, avoid, z, descent)
+            if found is not None:
+                yaw, tilt, c = found
     if yaw is None and attach:  # no roomy yaw over the centre: a spot farther along the part, else a tighter one
         for margin in MARGINS:
             if yaw is None and margin < CHECK_MARGIN:
@@ -426,11 +431,13 @@ def open_lid_geoms(ph, j: int) -> frozenset:
     return frozenset(np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(hinge).id])[0].tolist())
 
 
-def _wide_straddle(rig, j: int, avoid, z: float, descent) -> tuple:
+def _wide_straddle(rig, j: int, avoid, z: float, descent, tilt: float = 0.0) -> tuple:
     """(yaw, centre) of a straddle off the narrow axis: finger yaws in 15-degree steps whose closing
     line meets the body no wider than the fingers' span (a mug's cylinder beside its handle, read
     from the collision hulls above the pads' lower edge), the tcp centred on the body's extent
-    along it, the first whose descent is clear; (None, the object's centre) when none is."""
+    along it, the first whose descent is clear; (None, the object's centre) when none is.  ``tilt``:
+    the hand leaning that much about its finger axis (tilt.py)."""
+    from . import ik as ik_mod
     ph = rig.ph
     c = ph.obj_pos(j)
     pts = geo.body_points(ph, j, z - 0.02)
@@ -449,7 +456,7 @@ def _wide_straddle(rig, j: int, avoid, z: float, descent) -> tuple:
     for _, y, xy in sorted(cands, key=lambda v: v[0]):
         path, n_high = descent(xy)
         for yy in (y, near(y + math.pi)):
-            if _descent_clear(rig, j, avoid, path, n_high, yy):
+            if _descent_clear(rig, j, avoid, path, n_high, yy, mat=ik_mod.down_mat(yy, tilt, "y") if tilt else None):
                 return yy, np.array([xy[0], xy[1], c[2]])
     return None, c
 

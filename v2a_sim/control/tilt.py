@@ -29,18 +29,34 @@ def mat(yaw: float, tilt: float) -> np.ndarray:
     return ik_mod.down_mat(yaw, tilt, "y") if tilt else ik_mod.down_mat(yaw)
 
 
+def dense(path, n_high: int) -> tuple:
+    """(path, n_high) with the points below the top one 2 cm apart or closer: a rise along the 4
+    points of the untilted check's last 10 cm met a kettle's lid at a height the check had not sampled."""
+    low = path[n_high:]
+    out = [low[0]]
+    for a, b in zip(low[:-1], low[1:]):
+        k = max(1, int(math.ceil((a[2] - b[2]) / 0.02)))
+        out += [(a[0], a[1], a[2] + (b[2] - a[2]) * i / k) for i in range(1, k + 1)]
+    return list(path[:n_high]) + out, n_high
+
+
+def tilted_wide(rig, j: int, avoid, z: float, descent):
+    """(yaw, tilt, centre) of :func:`moves._wide_straddle`'s off-axis straddles (a mug beside its
+    handle) at a lean in TILTS (either side), the densely checked descent clear; None when none is."""
+    from .moves import _wide_straddle
+    for t in TILTS:
+        for s in (1.0, -1.0):
+            yaw, c = _wide_straddle(rig, j, avoid, z, lambda xy: dense(*descent(xy)), tilt=s * t)
+            if yaw is not None:
+                return yaw, s * t, c
+    return None
+
+
 def tilted_yaw(rig, j: int, avoid, path, n_high: int, order, fingers: float = 0.08):
     """(yaw, tilt) of the first lean in TILTS (either side) and yaw in ``order`` whose descent along
     ``path`` checks clear (with the check's margins, the roomiest first); None when none does."""
     from .moves import MARGINS, _descent_clear
-    # the lean is checked densely below the top point (2 cm apart): a rise along the 4 points of the
-    # untilted check's last 10 cm met a kettle's lid at a height the check had not sampled
-    low = path[n_high:]
-    dense = [low[0]]
-    for a, b in zip(low[:-1], low[1:]):
-        k = max(1, int(math.ceil((a[2] - b[2]) / 0.02)))
-        dense += [(a[0], a[1], a[2] + (b[2] - a[2]) * i / k) for i in range(1, k + 1)]
-    path = list(path[:n_high]) + dense
+    path, n_high = dense(path, n_high)
     for margin in MARGINS:
         for t in TILTS:
             for yaw in order:
