@@ -54,6 +54,24 @@ def test_turn_on_the_pack_blender_from_above():
     assert r["physical"]["success"], r["physical"]
 
 
+@pytest.mark.parametrize("key", ("blender1", "blender2"))
+@pytest.mark.parametrize("yaw", (0.0, 1.6, 3.2, 4.8))
+def test_turn_on_a_procedural_blender(key, yaw, monkeypatch):
+    """The procedural blender's jar stands at its base's -y end, the button at the other: the
+    fingertip reaches the button beside the jar (centred, the jar stood 2.1 cm from the button and
+    every press met it), and the cavity, liquid and rattle follow the jar."""
+    monkeypatch.setenv("V2A_MESHES", "procedural")
+    from v2a_sim.control import geometry as geo
+    rec = scene((key, 0.45, 0.0, yaw))
+    ph = new(rec)
+    o = ph.scene.objects[0]
+    c = geo.cavity(ph, 0)[0]
+    assert float(np.hypot(*(c - ph.obj_pos(0)[:2]))) > 0.02  # off centre, towards -y
+    r = rollout(ph, "turn_on", [0], {}, "move::0 move::down press_button")
+    assert r["physical"]["success"], r["physical"]
+    assert objects.button_pos(o)[1] - objects.cavity_offset(o)[1] > 0.05
+
+
 def test_top_heights_of_a_box():
     from v2a_sim.sim import procedural
     v, f = procedural.box(-0.05, 0.05, -0.02, 0.02, 0.0, 0.1)

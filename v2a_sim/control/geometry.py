@@ -130,9 +130,9 @@ def cavity(ph, j: int) -> tuple:
     o = ph.scene.objects[j]
     p = ph.obj_pos(j)
     a = o.aff
-    cx = objects_mod._cavity_x(o, ph.twin.objects[j].mesh_source)
+    cx, cy = objects_mod.cavity_offset(o, ph.twin.objects[j].mesh_source)
     r = ph.obj_mat(j)
-    centre = p[:2] + r[:2, 0] * cx
+    centre = p[:2] + r[:2, 0] * cx + r[:2, 1] * cy
     floor = p[2] + max(o.bbox[2] - a.depth, 0.0)
     return centre, a.opening / 2.0, floor, p[2] + o.bbox[2]
 

@@ -85,6 +85,14 @@ def _cavity_x(obj, source: str = "procedural") -> float:
     return off if source == "pack" else -off
 
 
+def cavity_offset(obj, source: str = "procedural") -> tuple:
+    """(x, y) of the cavity axis in the body frame: a mug's or pan's away from its handle
+    (:func:`_cavity_x`), a procedural blender's jar at its base's -y end (procedural.blender_jar)."""
+    if obj.category == "blender" and source != "pack":
+        return 0.0, procedural.blender_jar(obj.bbox[0], obj.bbox[1])[0]
+    return _cavity_x(obj, source), 0.0
+
+
 def _geom(body, cls, **kw):
     import mujoco
     kw.setdefault("type", mujoco.mjtGeom.mjGEOM_BOX)
@@ -239,26 +247,26 @@ def liquid_geometry(obj, source: str = "procedural"):
     ex, ey, ez = obj.bbox
     a = obj.aff
     if obj.category == "coffee_maker":
-        return 0.2 * ex, 0.25 * min(ex, ey), 0.1 * ez, 0.5 * ez
+        return (0.2 * ex, 0.0), 0.25 * min(ex, ey), 0.1 * ez, 0.5 * ez
     frac = catalogue.load().categories[obj.category]["opening"]  # the bowl's own opening (an instance's
     # opening from above may be 0: a stand mixer's head covers its bowl, yet the bowl holds liquid)
     r = 0.45 * frac * min(ex, ey) if frac > 0 else 0.3 * min(ex, ey)
     floor = 0.32 * ez if obj.category == "blender" else max(ez - a.depth, 0.06 * ez) + 0.001
-    return _cavity_x(obj, source), r, floor, max(0.8 * (ez - floor), 0.002)
+    return cavity_offset(obj, source), r, floor, max(0.8 * (ez - floor), 0.002)
 
 
 def _add_liquid(spec, body, obj, name, source: str):
-    cx, r, floor, _ = liquid_geometry(obj, source)
-    b = body.add_body(name=f"{name}_liquid", pos=[cx, 0, floor])
+    (cx, cy), r, floor, _ = liquid_geometry(obj, source)
+    b = body.add_body(name=f"{name}_liquid", pos=[cx, cy, floor])
     _geom(b, spec.find_default("visual"), name=f"{name}_liquid", type=_gt("CYLINDER"),
           size=[r, 1e-4], pos=[0, 0, 1e-4], rgba=[*LIQUID_RGBA[:3], 0.0])
     return f"{name}_liquid"
 
 
-def _add_rattle(spec, body, obj, name, mass):
+def _add_rattle(spec, body, obj, name, mass, source: str):
     ex, ey, ez = obj.bbox
     rr = max(0.0015, 0.1 * min(ex, ey, 2 * ez))
-    b = body.add_body(name=f"{name}_rattle", pos=[_cavity_x(obj), 0, ez / 2])
+    b = body.add_body(name=f"{name}_rattle", pos=[*cavity_offset(obj, source), ez / 2])
     for ax, half in (("x", 0.25 * min(ex, ey) - rr), ("y", 0.25 * min(ex, ey) - rr), ("z", 0.35 * ez - rr)):
         h = max(half, 1e-4)
         b.add_joint(name=f"{name}_rattle_{ax}", type=_jt("SLIDE"), axis=[float(ax == c) for c in "xyz"],
@@ -322,7 +330,7 @@ def add(spec, obj, meshes, palette) -> ObjectInfo:
     if lid and button:  # a powered kettle's button stands where its lid swings: they pass each other
         spec.add_exclude(bodyname1=f"{name}_lid", bodyname2=f"{name}_button")
     liquid = _add_liquid(spec, body, obj, name, source) if a.fillable else None
-    rattle = _add_rattle(spec, body, obj, name, RATTLE_FRACTION * total) if a.moving_parts else None
+    rattle = _add_rattle(spec, body, obj, name, RATTLE_FRACTION * total, source) if a.moving_parts else None
     parts = LID_FRACTION * total * bool(lid) + BUTTON_KG * bool(button) + RATTLE_FRACTION * total * bool(rattle)
     _set_mass(body, max(total - parts, 0.2 * total), ex, ey, ez, 0.4 * ez)
     _, r, floor, level = liquid_geometry(obj) if liquid else (0, 0.0, 0.0, 0.0)

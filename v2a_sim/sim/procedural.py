@@ -120,10 +120,18 @@ def _wine_glass(ex, ey, ez):
         open_cylinder(0, 0, r, 0.6 * ez, ez, 0.03 * ez)
 
 
-def _blender(ex, ey, ez):
+def blender_jar(ex, ey) -> tuple:
+    """(centre y, outer radius) of the procedural blender's jar: at the base's -y end, so the button
+    at its +y end (objects.button_pos) has room for a fingertip beside the jar (centred, the jar
+    stood 2.1 cm from the button and the 5 cm thick hand met it on every press)."""
     r = 0.45 * min(ex, ey)
+    return -max(ey / 2 - r, 0.0), r
+
+
+def _blender(ex, ey, ez):
+    cy, r = blender_jar(ex, ey)
     return [box(-ex / 2, ex / 2, -ey / 2, ey / 2, 0, 0.3 * ez)] + \
-        ring(0, 0, r, r, wall_thickness(r), 0.3 * ez, ez, 12)
+        ring(0, cy, r, r, wall_thickness(r), 0.3 * ez, ez, 12)
 
 
 def _coffee_maker(ex, ey, ez):
