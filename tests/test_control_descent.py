@@ -14,7 +14,7 @@ pytest.importorskip("mujoco")
 
 from test_control_grasp import scene  # noqa: E402
 from v2a_sim.control import geometry as geo  # noqa: E402
-from v2a_sim.control import moves  # noqa: E402
+from v2a_sim.control import kinematics, moves  # noqa: E402
 from v2a_sim.control.physics import new  # noqa: E402
 from v2a_sim.control.rig import Rig  # noqa: E402
 from v2a_sim.control.rollout import rollout  # noqa: E402
@@ -64,9 +64,9 @@ def test_check_margin_leaves_the_model_as_it_was():
     before = ph.model.geom_margin.copy()
     from v2a_sim.control import ik as ik_mod
     p = ph.obj_pos(1) + [0.0, 0.0, 0.05]
-    near = moves.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
+    near = kinematics.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
     assert np.array_equal(before, ph.model.geom_margin)
-    assert near == moves.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
+    assert near == kinematics.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
 
 
 def test_bowl_rim_grip_keeps_the_hand_off_a_pots_lever():

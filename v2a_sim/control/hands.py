@@ -17,7 +17,8 @@ import numpy as np
 
 from . import geometry as geo
 from . import ik as ik_mod
-from .moves import check_held, controller, goes_into, rise
+from .moves import check_held, controller, rise
+from .place import goes_into
 from .physics import FINGER_CLOSE, G
 from .rig import PhysFail
 from ..sim.suction import SUCTION_N
@@ -72,7 +73,7 @@ def shatter(rig, i: int, why: str) -> None:
 # ---------------------------------------------------------------- grasp / release
 def _reapproach(rig, i: int) -> None:
     """After a push the hand stands behind the object, fingers closed: come back over it and lower again."""
-    from .moves import lower_at
+    from .descent import lower_at
     ph = rig.ph
     p = ph.tcp_pos()
     c = ph.obj_pos(i)
@@ -191,7 +192,9 @@ def _aim_drop(rig, h: int) -> None:
     into the cavity.  A fragile part is only aimed: dropped from travel height it breaks, as
     the engine says (a raised fragile release shatters).
     """
-    from .moves import lower_held, open_lid_geoms, path_hits
+    from .descent import open_lid_geoms
+    from .kinematics import path_hits
+    from .place import lower_held
     ph, j = rig.ph, rig.where
     if not goes_into(ph, h, j):
         return
@@ -401,7 +404,7 @@ def _flip_plan(rig, tilts, over: int) -> tuple:
 def _flip_clear(rig, p0, p, tilts, sign, yaw) -> bool:
     """The rise to ``p``, the turn to ``yaw`` and the half turn keep every link off the other
     objects (a kinematic check of the IK path; the held object itself is not checked)."""
-    from .moves import path_hits
+    from .kinematics import path_hits
     down = ik_mod.down_mat(rig.yaw)
     poses = [(p0 + (p - p0) * t, down) for t in (0.5, 1.0)] + [(p, ik_mod.down_mat(yaw))]
     poses += [(p, ik_mod.down_mat(yaw, sign * t, _flip_axis(rig))) for t in tilts]

@@ -33,7 +33,8 @@ from v2a_sim.sim import objects as objects_mod
 
 from . import ik as ik_mod
 from .hands import _lowered_empty
-from .moves import HOVER, controller
+from .descent import HOVER
+from .moves import controller
 from .rig import PhysFail
 
 OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open / closed
@@ -230,7 +231,8 @@ def _hover_yaw(rig, i: int, allowed, path, yaw: float) -> float:
     """``yaw``, or else the finger yaw along the hinge, whichever keeps the open fingers coming down
     ``path`` off the lid when it stands open (on a thermos the fingers across the hinge came down on
     its leaning lid and tipped the tall body over); ``yaw`` when neither does."""
-    from .moves import open_lid_geoms, path_hits
+    from .descent import open_lid_geoms
+    from .kinematics import path_hits
     forbid = open_lid_geoms(rig.ph, i)
     if not forbid:
         return yaw
@@ -291,7 +293,7 @@ def _press_clear(rig, i: int, path, mat, angles=None, side: float = 0.0) -> bool
     the rest posture) and, through them, touches nothing but object i and what stands in it; with
     the lid set to ``angles`` (one a point), none of its geoms but the pressed lever either (the
     wrist met a 20 cm pot lid rising past 1.3 rad, which then stalled and fell back)."""
-    from .moves import path_hits
+    from .kinematics import path_hits
     if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in path):
         return False
     allowed = rig.allowed(i, *inside(rig.ph, i))
@@ -305,7 +307,7 @@ def _lid_hits(rig, i: int, path, mat, angles, side: float) -> bool:
     rig solves) with object i's lid turned to ``angles``, meets a lid geom other than the lever it
     presses: a kinematic check on path_hits' scratch copy, joint paths sampled every 0.25 rad."""
     import mujoco
-    from .moves import _POSE_DATA
+    from .kinematics import _POSE_DATA
     ph = rig.ph
     m, d = ph.model, _POSE_DATA[ph]
     body = m.jnt_bodyid[m.joint(ph.twin.objects[i].lid_hinge).id]
@@ -404,7 +406,7 @@ def reachable_turn(rig, point, allowed) -> None:
     the hand's yaw, turn in place to the nearest of yaw + pi, yaw +- pi/2 that reaches both this
     place and ``point`` and whose turn and move keep the arm off the other objects (a kinematic
     check); as it is when none does."""
-    from .moves import path_hits
+    from .kinematics import path_hits
     p = rig.ph.tcp_pos()
     if reaches(rig, [p, point], ik_mod.down_mat(rig.yaw)):
         return
@@ -470,7 +472,9 @@ def clear_of_lid(rig, j: int) -> None:
     descent (every link, the fingers open as for the release) keeps off the objects it minds and
     off j's lid standing open, else the first clear yaw in 15-degree steps either way up to a
     quarter turn; when none is, the lid rule of :func:`_lid_rule`."""
-    from .moves import _minded, open_lid_geoms, path_hits, placement_bottom
+    from .descent import _minded, open_lid_geoms
+    from .kinematics import path_hits
+    from .place import placement_bottom
     ph = rig.ph
     dont = _minded(rig, j, rig.descent_avoid)[0] | frozenset(inside(ph, j))  # and what j holds
     p = ph.tcp_pos()

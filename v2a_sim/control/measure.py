@@ -109,7 +109,8 @@ def _press_yaw(rig, i: int, c, hi: float, lo: float):
     that does (the rim grip's yaw pointed the 20 cm hand at a stand mixer beside a bowl, and the
     press down to the bowl's floor met it); None when none does."""
     from . import ik as ik_mod
-    from .moves import CHECK_MARGIN, path_hits
+    from .descent import CHECK_MARGIN
+    from .kinematics import path_hits
     for k in sorted(range(-6, 7), key=lambda k: (abs(k), k)):
         yaw = rig.yaw + k * math.pi / 12
         mat = ik_mod.down_mat(yaw)
@@ -181,7 +182,8 @@ def _slide_dir(rig, i: int, p, length: float) -> np.ndarray:
 def _slide_clear(rig, i: int, p, d, mat) -> bool:
     """The slide from p by d keeps the arm CHECK_MARGIN off every object but i (a knife's slide
     towards a soda can beside it put the hand's edge on the can)."""
-    from .moves import CHECK_MARGIN, path_hits
+    from .descent import CHECK_MARGIN
+    from .kinematics import path_hits
     poses = [(p + d * t, mat) for t in (0.5, 1.0)]
     return path_hits(rig, poses, rig.allowed(i), fingers=0.0, margin=CHECK_MARGIN) == set()
 

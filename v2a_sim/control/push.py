@@ -188,7 +188,7 @@ def _first_hit(rig, poses, fingers: float = 0.0) -> int:
     state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
     len(poses) when the path is clear, -1 when a pose is out of reach."""
     import mujoco
-    from .moves import _POSE_DATA
+    from .kinematics import _POSE_DATA
     ph = rig.ph
     d = _POSE_DATA.get(ph)
     if d is None:

@@ -4,7 +4,7 @@ When no pointing-down descent at an object is clear (every yaw's hand body meets
 a neighbour's lid standing at its stop), the hand may lean: turned about its finger (closing) axis
 by TILTS, the 6 cm thick body above the tcp swings sideways, away from the obstacle, while the pads,
 about the tcp, still straddle the object at grasp height and still close along the same axis.  The
-descent is checked by the same kinematic path check as the untilted one (moves._descent_clear with
+descent is checked by the same kinematic path check as the untilted one (descent._descent_clear with
 the tilted orientation).  The rise after such a lowering (:func:`tilted_rise`) keeps the lean while
 the body is beside the obstacle and levels it smoothly on the way up, as one joint sweep whose
 waypoints are checked the same way first.
@@ -41,9 +41,9 @@ def dense(path, n_high: int) -> tuple:
 
 
 def tilted_wide(rig, j: int, avoid, z: float, descent):
-    """(yaw, tilt, centre) of :func:`moves._wide_straddle`'s off-axis straddles (a mug beside its
+    """(yaw, tilt, centre) of :func:`descent._wide_straddle`'s off-axis straddles (a mug beside its
     handle) at a lean in TILTS (either side), the densely checked descent clear; None when none is."""
-    from .moves import _wide_straddle
+    from .descent import _wide_straddle
     for t in TILTS:
         for s in (1.0, -1.0):
             yaw, c = _wide_straddle(rig, j, avoid, z, lambda xy: dense(*descent(xy)), tilt=s * t)
@@ -55,7 +55,7 @@ def tilted_wide(rig, j: int, avoid, z: float, descent):
 def tilted_yaw(rig, j: int, avoid, path, n_high: int, order, fingers: float = 0.08):
     """(yaw, tilt) of the first lean in TILTS (either side) and yaw in ``order`` whose descent along
     ``path`` checks clear (with the check's margins, the roomiest first); None when none does."""
-    from .moves import MARGINS, _descent_clear
+    from .descent import MARGINS, _descent_clear
     path, n_high = dense(path, n_high)
     for margin in MARGINS:
         for t in TILTS:
@@ -96,7 +96,7 @@ def tilted_rise(rig, allowed, z: float, speed: float) -> None:
     levelled from LEVEL_FROM of the way; straight up at full lean, levelled OVER higher; first
     SHIFTS aside (away from the nearest object first) and up, then as before (the closed pads
     rising beside a glass met the lever of a kettle's open lid the open fingers had passed)."""
-    from .moves import path_hits
+    from .kinematics import path_hits
     ph = rig.ph
     yaw, tilt = rig.yaw, rig.tilt
     rig.tilt = 0.0

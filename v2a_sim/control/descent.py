@@ -1,0 +1,315 @@
+"""Lowering the empty hand next to an object (``move::down``): the pose by kind (straddled at
+grasp height, taken by the rim, hovering, over a suction spot), the approach yaw, and the
+kinematic checks of the descent (a close neighbour not in ``avoid`` is not looked for, as the
+engine has it)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import geometry as geo
+from .kinematics import path_hits
+
+HOVER = 0.015  # fingertips above an object's top when not straddling it
+CUP_DESCENT = 0.012  # m: how far below the hover pose the kinematic check follows the suction cup's descent
+RIM_DEPTH = 0.010  # m: tcp below a rim-gripped container's top (1.2 cm: the inner pad rode the procedural bowls' curving inner wall and crushed them; 0.8 cm: pack bowl1 slipped)
+
+
+def grasp_height(ph, j: int) -> float:
+    h = ph.height[j]
+    return float(min(max(h / 2.0, h - 0.03, 0.013), h - 0.006) + ph.obj_pos(j)[2])
+
+
+def rim_grip(ph, j: int) -> bool:
+    """A lidless portable container too wide to straddle, gripped by fingers: take it by its rim
+    (an appliance such as the blender is not lifted, so the hand hovers over it)."""
+    a = ph.scene.objects[j].aff
+    return (a.container and a.liftable and not a.lid and a.grip in ("soft", "hard")
+            and (not geo.straddles(ph, j) or _tight_straddle(ph, j)))
+
+
+TIGHT_M = 0.07  # m: a lidless container wider than this is taken by its rim, not straddled
+
+
+def _tight_straddle(ph, j: int) -> bool:
+    """The open fingers (7.7 cm apart) pass a 7.4 cm bowl with 1.5 mm a side: a few mm off its centre a
+    finger lands on the rim or inside, tips the bowl (fill: not_upright) or, lowered onto its inner
+    curve, presses it with 42 N (crushed); so such a bowl is taken by its rim like the wider ones."""
+    return min(ph.scene.objects[j].bbox[:2]) > TIGHT_M
+
+
+def lower_at_rim(rig, j: int, avoid) -> dict:
+    """Fingers open either side of the container's wall, on the rim point the hand can reach most freely."""
+    ph = rig.ph
+    c = ph.obj_pos(j)
+    o = ph.scene.objects[j]
+    r = min(o.bbox[0], o.bbox[1]) / 2.0
+    mind = [k for k in range(ph.n) if k != j and geo.minded_near(ph, j, k, avoid)]
+
+    def score(a):
+        u = np.array([math.cos(a), math.sin(a)])
+        spot = c[:2] + u * (r + 0.03)
+        free = min((geo.footprint_gap_point(ph, k, spot) for k in mind), default=1.0)
+        return (round(min(free, 0.05), 3), -abs(math.cos(a) - (-1.0)))  # clear first, then the robot's side
+
+    order = sorted((math.pi + k * math.pi / 4 for k in range(8)), key=score, reverse=True)
+    ph.set_fingers(0.04)
+    top = c[2] + ph.height[j]
+    from .lids import open_lid_margin  # a neighbour's open lid with room for the lagging arm
+    with open_lid_margin(ph):
+        a, yaw = _clear_rim(rig, j, avoid, order, np.array(c[:2]), r, top)
+    if yaw is None:  # none checks clear: the freest rim point by the footprints, as before
+        a = order[0]
+        rig.turn(a, allowed=rig.allowed())
+    else:
+        rig.turn(yaw, allowed=rig.allowed(), exact=True)
+    u = np.array([math.cos(a), math.sin(a)])
+    tcp = c[:2] + u * (r - 0.01)
+    p = ph.tcp_pos()
+    rig.go([tcp[0], tcp[1], p[2]], allowed=rig.allowed())
+    rig.line([tcp[0], tcp[1], top + 0.04], speed=0.8, allowed=rig.allowed(), step=0.1)
+    rig.line([tcp[0], tcp[1], top - RIM_DEPTH], allowed=rig.allowed(j), step=0.03)
+    rig.rim = True
+    return {"yaw": round(rig.yaw, 3), "rim": True}
+
+
+CHECK_MARGIN = 0.005  # m: clearance a descent's kinematic check asks for first (the real hand ran 3-5 mm off
+# the checked path, lagging the servos or pressed aside by a fingertip, and met a can the check had cleared)
+MARGINS = (CHECK_MARGIN, CHECK_MARGIN / 2, 0.0)  # tried in turn: the roomiest pose first (a glass beside a
+# pot: a yaw checked with 0.1 mm to spare met the pot's rim; one with 2.5 mm passed)
+CUP_OPENING = 0.03  # m: finger opening over a suction grasp: the 2.4 cm cup passes between the pads
+OFFSET_REACH = 0.3  # of an attach-grip part's length: how far along it an off-centre suction spot may be
+
+
+def _clear_rim(rig, j: int, avoid, order, c, r: float, top: float) -> tuple:
+    """(rim angle, finger yaw) of the first rim point of ``order`` whose descent (from the hand's
+    height to RIM_DEPTH below the rim, fingers either side of the wall) keeps every link off what
+    the lowering minds and IK reaches, first with CHECK_MARGIN to spare; (None, None) when none
+    does.  The footprint score alone put the hand's 20 cm body on a pot's lever beside a bowl,
+    or its tcp out of reach near the robot's base."""
+    z0, above = rig.ph.tcp_pos()[2], top + 0.04
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    for margin in MARGINS:
+        for a in order:
+            xy = c + np.array([math.cos(a), math.sin(a)]) * (r - 0.01)
+            hi = list(np.linspace(z0, above, 2 + int((z0 - above) / 0.08))[:-1]) if z0 > above + 0.02 else []
+            path = [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, top - RIM_DEPTH, 4)]]
+            for yy in sorted((near(a), near(a + math.pi)), key=lambda y: abs(y - rig.yaw)):
+                if _descent_clear(rig, j, avoid, path, len(hi), yy, 0.08, margin, sweep=False) \
+                        and _rim_close_clear(rig, j, avoid, path[-1], yy, margin):
+                    return a, yy
+    return None, None
+
+
+def _rim_close_clear(rig, j: int, avoid, p, yaw: float, margin: float) -> bool:
+    """The fingers closing on the wall at the rim pose p keep off the others (a food box's lever
+    stood between the outer finger and a bowl)."""
+    from . import ik as ik_mod
+    mat = ik_mod.down_mat(yaw)
+    end = rig.ik.solve(p, mat, rig.q)
+    end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
+    dont = _minded(rig, j, avoid)[0]
+    return all(path_hits(rig, [(p, mat, dont)], dont, fingers=w, q0=end.q, margin=margin) == set()
+               for w in (0.05, 0.02))
+
+
+def lower_at(rig, j: int, avoid) -> dict:
+    ph = rig.ph
+    rig.rim, rig.spot, rig.tilt = False, None, 0.0
+    if rim_grip(ph, j):
+        return lower_at_rim(rig, j, avoid)
+    attach = ph.scene.objects[j].aff.grip == "attach"
+    straddle = geo.straddles(ph, j) and not attach
+    # over a suction grasp the fingers only clear the cup (6.4 cm across their backs, not 11.4 cm:
+    # open wide they met a soda can or a kettle's lever beside a knife the cup reaches)
+    fingers = CUP_OPENING if attach else 0.08
+    ph.set_fingers(fingers / 2)
+    c = ph.obj_pos(j)
+    z = grasp_height(ph, j) if straddle else c[2] + ph.height[j] + HOVER
+    spot = geo.flat_spot(ph, j) if attach else None
+    if spot is not None and np.linalg.norm(spot[0] - c[:2]) < 0.03:  # where the cup seals, near the centre of mass
+        c = np.array([spot[0][0], spot[0][1], c[2]])
+        z = spot[1] + HOVER
+    above = ph.obj_pos(j)[2] + ph.height[j] + 0.04
+    free = not straddle or geo.narrow_yaw(ph, j)[1] > 0.8 * max(ph.scene.objects[j].bbox[:2])
+    top = ph.tcp_pos()[2]
+
+    def descent(xy, zz=z):  # the whole descent is checked: from the hand's height (travel) down to zz
+        # the cup's guarded descent: the extended cup reaches about 1.1 cm below the tcp, so from HOVER it
+        # seals a few mm lower (3 cm, checked before, put the wrist into tall neighbours the hand never meets)
+        low = zz - (CUP_DESCENT if attach else 0.0)
+        hi = list(np.linspace(top, above, 2 + int((top - above) / 0.08))[:-1]) if top > above + 0.02 else []
+        return [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, low, 4)]], len(hi)
+
+    path, n_high = descent(c)
+    yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, MARGINS[:1] if attach else MARGINS)
+    if yaw is None and straddle:  # no clear yaw across the narrow side: any yaw the fingers pass the body at
+        yaw, c = _wide_straddle(rig, j, avoid, z, descent)
+    tilt = 0.0
+    if yaw is None and straddle:  # no pointing-down descent is clear: a hand leaning about its finger axis
+        from .tilt import tilted_yaw
+        path, n_high = descent(c)
+        found = tilted_yaw(rig, j, avoid, path, n_high, _yaw_order(rig, j, avoid, free))
+        if found is not None:
+            yaw, tilt = found
+        else:
+            from .tilt import tilted_wide
+            found = tilted_wide(rig, j, avoid, z, descent)
+            if found is not None:
+                yaw, tilt, c = found
+    if yaw is None and attach:  # no roomy yaw over the centre: a spot farther along the part, else a tighter one
+        for margin in MARGINS:
+            if yaw is None and margin < CHECK_MARGIN:
+                yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (margin,))
+            if yaw is None:
+                yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin)
+    if yaw is None:
+        yaw = _reachable_yaw(rig, [path[-1], path[n_high]], geo.approach_yaws(ph, j, avoid)[0], free)
+    mat = None
+    if tilt:
+        from .tilt import mat as tilt_mat
+        mat, rig.yaw = tilt_mat(yaw, tilt), yaw
+        rig.go(ph.tcp_pos(), mat, allowed=rig.allowed())
+    else:
+        rig.turn(yaw, allowed=rig.allowed(), exact=True)
+    p = ph.tcp_pos()
+    rig.go([c[0], c[1], p[2]], mat, allowed=rig.allowed())
+    if p[2] > above + 0.02:
+        rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1, mat=mat)
+    rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04, mat=mat)
+    rig.tilt = tilt
+    rig.spot = (j, (float(c[0]), float(c[1])))  # where the hand came down at j (grasp::attach seals there)
+    out = {"yaw": round(rig.yaw, 3), "straddle": straddle}
+    if tilt:
+        out["tilt"] = round(tilt, 3)
+    return out
+
+
+def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float) -> tuple:
+    """(yaw, centre, tcp height) over the first flat patch along the part's long axis, nearest its
+    centre first and at most OFFSET_REACH of its length from it, whose descent checks clear; (None,
+    c, z) when none is.  A knife beside a soda can: over its middle every yaw of the 5 cm wide hand
+    met the can; 4.5 cm along the blade the hand passes beside it."""
+    ph = rig.ph
+    reach = OFFSET_REACH * max(ph.scene.objects[j].bbox[:2])
+    for xy, sz in geo.long_axis_spots(ph, j, reach):
+        if np.linalg.norm(xy - c[:2]) < 0.01:
+            continue  # the centre spot, already checked
+        path, n_high = descent(xy, sz + HOVER)
+        yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (margin,))
+        if yaw is not None:
+            return yaw, np.array([xy[0], xy[1], c[2]]), sz + HOVER
+    return None, c, z
+
+
+def _minded(rig, j: int, avoid) -> tuple:
+    """(objects the lowering at j must not touch at its last pose, and before it: the open fingers
+    also stay off j until then); a close neighbour not in ``avoid`` is not looked for."""
+    ph = rig.ph
+    dont = frozenset({j} | {k for k in range(ph.n) if k != j and not geo.minded_near(ph, j, k, avoid)} | rig.allowed())
+    return dont, (dont - {j} if j not in rig.allowed() else dont)
+
+
+def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: float = 0.08,
+               margins=MARGINS):
+    """Approach yaw for lowering at j along ``path`` (its first ``n_high`` points the descent from
+    the hand's height to above the object): the first of the geometric candidates
+    (:func:`geometry.approach_yaws`, each also turned by pi, and a quarter turn when ``free``)
+    whose IK poses keep every link off the objects the controller minds (avoided ones and those
+    beyond the clearance; a close neighbour not in ``avoid`` is not looked for, as the engine
+    has it), and the open fingers off the object itself until the last pose, every candidate in
+    order; None when none is clear."""
+    order = _yaw_order(rig, j, avoid, free)
+    for margin in margins:  # a yaw with room for the servos' tracking error first
+        for yy in order:
+            if _descent_clear(rig, j, avoid, path, n_high, yy, fingers, margin):
+                return yy
+    return None
+
+
+def _yaw_order(rig, j: int, avoid, free: bool) -> list:
+    """The candidate finger yaws of :func:`_clear_yaw`, in the order it tries them."""
+    cands = geo.approach_yaws(rig.ph, j, avoid)
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    order = []
+    for y in cands:
+        turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
+        order += [yy for _, yy in sorted(((q, near(y + t)) for q, t in turns),
+                                         key=lambda v: (v[0], abs(v[1] - rig.yaw)))]
+    return order
+
+
+def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: float = 0.08,
+                   margin: float = 0.0, sweep: bool = True, mat=None) -> bool:
+    """The descent along ``path`` at finger yaw ``yaw`` is reachable (its last pose and the one
+    above the object, from the current or the rest posture, as the IK-only choice) and keeps
+    every link off what the lowering minds."""
+    from . import ik as ik_mod
+    mat = ik_mod.down_mat(yaw) if mat is None else mat  # a leaning hand (tilt.py) passes its own
+    if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in (path[-1], path[n_high])):
+        return False
+    dont, above = _minded(rig, j, avoid)
+    poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
+    forbid = open_lid_geoms(rig.ph, j)
+    if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin) != set():
+        return False
+    if not sweep or not geo.straddles(rig.ph, j):
+        return True
+    # the fingers then close on the sides: what stands between a finger and the body is swept too
+    width = min(geo.grip_width(rig.ph, j, yaw, path[-1][2] - 0.02), 0.08)
+    end = rig.ik.solve(path[-1], mat, rig.q)
+    end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
+    return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin) == set()
+
+
+def open_lid_geoms(ph, j: int) -> frozenset:
+    """The geoms of object j's lid when it stands open: a hand lowered at j must not push it shut."""
+    hinge = ph.twin.objects[j].lid_hinge
+    if not hinge or ph.lid_angle(j) < 1.0:
+        return frozenset()
+    m = ph.model
+    return frozenset(np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(hinge).id])[0].tolist())
+
+
+def _wide_straddle(rig, j: int, avoid, z: float, descent, tilt: float = 0.0) -> tuple:
+    """(yaw, centre) of a straddle off the narrow axis: finger yaws in 15-degree steps whose closing
+    line meets the body no wider than the fingers' span (a mug's cylinder beside its handle, read
+    from the collision hulls above the pads' lower edge), the tcp centred on the body's extent
+    along it, the first whose descent is clear; (None, the object's centre) when none is.  ``tilt``:
+    the hand leaning that much about its finger axis (tilt.py)."""
+    from . import ik as ik_mod
+    ph = rig.ph
+    c = ph.obj_pos(j)
+    pts = geo.body_points(ph, j, z - 0.02)
+    if len(pts) == 0:
+        return None, c
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    done = {round(near(y) % math.pi, 3) for y in geo.approach_yaws(ph, j, avoid)}
+    cands = []
+    for k in range(12):
+        y = near(k * math.pi / 12)
+        u = np.array([math.cos(y), math.sin(y)])
+        w = (pts[:, :2] - c[:2]) @ u
+        if round(y % math.pi, 3) in done or w.max() - w.min() > geo.FINGER_SPAN - 0.005:
+            continue
+        cands.append((w.max() - w.min(), y, c[:2] + u * (w.max() + w.min()) / 2))
+    for _, y, xy in sorted(cands, key=lambda v: v[0]):
+        path, n_high = descent(xy)
+        for yy in (y, near(y + math.pi)):
+            if _descent_clear(rig, j, avoid, path, n_high, yy, mat=ik_mod.down_mat(yy, tilt, "y") if tilt else None):
+                return yy, np.array([xy[0], xy[1], c[2]])
+    return None, c
+
+
+def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
+    """The yaw nearest the current hand among yaw, yaw + pi (and, when the object allows,
+    yaw +- pi/2) whose poses at ``points`` IK reaches; ``yaw`` itself when none does."""
+    from . import ik as ik_mod
+    cands = [(0, yaw), (0, yaw + math.pi)] + ([(1, yaw + math.pi / 2), (1, yaw - math.pi / 2)] if free else [])
+    cands = [(q, rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi) for q, y in cands]
+    cands = [y for q, y in sorted(cands, key=lambda c: (c[0], abs(c[1] - rig.yaw)))]
+    for y in cands:
+        if all(any(rig.ik.solve(p, ik_mod.down_mat(y), seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):
+            return y
+    return cands[0]

@@ -1,0 +1,57 @@
+"""Kinematic checks on a scratch copy of the simulated state: which objects the arm would touch
+moving through a list of poses."""
+from __future__ import annotations
+
+import math
+import weakref
+
+import numpy as np
+
+_POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
+
+
+def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0):
+    """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
+    orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
+    joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
+    it; None when a pose is out of reach.  Contacts with the geoms ``forbid`` (an open lid of an
+    allowed object) count wherever they are.  ``q0``: the joints the path starts from (default the
+    current target).  ``margin``: near misses closer than this count as touches (the arm's collision
+    margins raised that much for the check only, restored before returning)."""
+    if margin > 0.0:
+        m, arm = rig.ph.model, rig.ph.arm_geom
+        keep = m.geom_margin[arm].copy()
+        m.geom_margin[arm] = np.maximum(keep, margin)
+        try:
+            return path_hits(rig, poses, allowed, fingers, forbid, q0)
+        finally:
+            m.geom_margin[arm] = keep
+    import mujoco
+    from . import ik as ik_mod
+    ph = rig.ph
+    d = _POSE_DATA.get(ph)
+    if d is None:
+        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    q, hits = np.asarray(rig.q if q0 is None else q0, float), set()
+    d.qpos[:] = ph.data.qpos
+    if fingers is not None:
+        d.qpos[ph.finger_qadr] = fingers / 2
+    for pose in poses:
+        p, mat = pose[0], pose[1]
+        ok = pose[2] if len(pose) > 2 else allowed
+        r = rig.ik.solve(p, mat, q)
+        if not r.ok:
+            r = rig.ik.solve(p, mat, ik_mod.REST)
+            if not r.ok:
+                return None
+        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
+        for t in np.arange(1, n + 1) / n:
+            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
+            mujoco.mj_fwdPosition(ph.model, d)
+            hits.update(k for k in ph.arm_touches(d) if k not in ok)
+            if forbid and d.ncon:
+                pair = ph._arm_pair_l
+                hits.update(pair[a][b] for a, b in d.contact.geom[:d.ncon].tolist()
+                            if (a in forbid or b in forbid) and pair[a][b] >= 0)
+        q = np.asarray(r.q, float)
+    return hits
