@@ -27,7 +27,7 @@ TARGETS = {"agreement_gt": 0.97, "agreement_corrupt": 0.95, "median_wall_s_gt": 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--data", required=True)
+    ap.add_argument("--data", help="a generated dataset (default: the small preset, generated once)")
     ap.add_argument("--split", default="test")
     ap.add_argument("--limit", type=int, default=600)
     ap.add_argument("--skip", type=int, default=0, help="skip the first K valid instructions (those tuned on)")
@@ -36,8 +36,10 @@ def main() -> None:
     ap.add_argument("--out")
     a = ap.parse_args()
     from engine.errors import V2AError
+    from v2a_sim.dataset.runner import cached
     from v2a_sim.control.compare import markdown, report, sweep
     try:
+        a.data = a.data or cached()
         results, skipped = sweep(a.data, a.split, a.limit, a.corrupt, a.workers, progress=True, skip=a.skip)
     except (V2AError, OSError) as exc:
         print(f"agreement: error: {exc}", file=sys.stderr)

@@ -96,17 +96,18 @@ def plot(rows, path: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--data", required=True)
+    ap.add_argument("--data", help="a generated dataset (default: the small preset, generated once)")
     ap.add_argument("--split", default="val")
     ap.add_argument("--scenes", type=int, default=300)
     ap.add_argument("--plot")
     a = ap.parse_args()
     from engine.errors import V2AError
+    from v2a_sim.dataset.runner import cached
     from v2a_sim.control.compare import load_split
     try:
         if a.scenes < 1:
             raise V2AError(f"--scenes must be at least 1, not {a.scenes}")
-        recs = load_split(a.data, a.split)[0][:a.scenes]
+        recs = load_split(a.data or cached(), a.split)[0][:a.scenes]
     except V2AError as e:
         print(f"avoid_touch: error: {e}", file=sys.stderr)
         sys.exit(2)

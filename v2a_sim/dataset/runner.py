@@ -38,6 +38,15 @@ def generate(out, preset: str = "small", seed: int = 0, workers: int = 1, progre
     return pl.assemble(out, partial, seed, preset)
 
 
+def cached(preset: str = "small", seed: int = 0) -> str:
+    """A dataset generated once into the temporary directory (resumed if unfinished), one per
+    preset, seed and catalogue version: what the benchmarks use without ``--data``."""
+    import tempfile
+    from engine import catalogue
+    out = Path(tempfile.gettempdir()) / f"v2a_bench_{preset}_seed{seed}_catalogue{catalogue.load().version}"
+    generate(out, preset=preset, seed=seed, workers=1, progress=True)
+    return str(out)
+
 def _worker_init() -> None:
     """Ctrl-C goes to the parent only; it ends the pool (finished chunks stay on disk)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
