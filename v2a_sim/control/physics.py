@@ -145,6 +145,7 @@ class Physics:
         mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
         d.xfrc_applied[:] = 0.0
         self.suction_on, self.suction_force = False, suction.SUCTION_N
+        vacuum.forget(d)
         mujoco.mj_forward(m, d)
         self.time_steps = 0
         self._last_edits = None  # what the replay log saw last (see _record)

@@ -68,6 +68,13 @@ def touching(model, data):
 _SEAL = weakref.WeakKeyDictionary()
 
 
+def forget(data) -> None:
+    """Drop the seal remembered for ``data`` (a reset): a rollout ending with a part on the cup
+    left its seal, and the next rollout on the same data, sealing the same part later in its own
+    time, took that seal's orientation for its own (results then hung on the rollouts before)."""
+    _SEAL.pop(data, None)
+
+
 def apply(model, data, on: bool, force: float) -> int:
     """Set this tick's suction wrenches; returns the body held (-1 for none).
 
