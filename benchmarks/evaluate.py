@@ -53,7 +53,8 @@ def dataset(args) -> tuple:
         out = Path(tempfile.mkdtemp(prefix="v2a_bench_eval_"))
         out, copies = tiled(Path(args.data), args.split, args.n, out)
         return out, f"{args.data}/{args.split}" + (f" tiled x{copies}" if copies > 1 else "")
-    out = Path(tempfile.gettempdir()) / f"v2a_bench_eval_synthetic_{args.n}"
+    from engine import catalogue  # a cache from another catalogue version holds other plans
+    out = Path(tempfile.gettempdir()) / f"v2a_bench_eval_synthetic_{args.n}_catalogue{catalogue.load().version}"
     if not (out / args.split / "instructions.jsonl").is_file():
         synthetic.write(out, args.split, n_scenes=args.n // 10, per_scene=10, seed=0)
     return out, "synthetic (v2a_sim.evaluation.synthetic, seed 0)"
