@@ -89,7 +89,7 @@ def _clear_rim(rig, j: int, avoid, order, c, r: float, top: float) -> tuple:
     does.  The footprint score alone put the hand's 20 cm body on a pot's lever beside a bowl,
     or its tcp out of reach near the robot's base."""
     z0, above = rig.ph.tcp_pos()[2], top + 0.04
-    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    near = rig.near_yaw
     for margin in MARGINS:
         for a in order:
             xy = c + np.array([math.cos(a), math.sin(a)]) * (r - 0.01)
@@ -231,7 +231,7 @@ def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: f
 def _yaw_order(rig, j: int, avoid, free: bool) -> list:
     """The candidate finger yaws of :func:`_clear_yaw`, in the order it tries them."""
     cands = geo.approach_yaws(rig.ph, j, avoid)
-    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    near = rig.near_yaw
     order = []
     for y in cands:
         turns = [(0, 0.0), (0, math.pi)] + ([(1, math.pi / 2), (1, -math.pi / 2)] if free else [])
@@ -284,7 +284,7 @@ def _wide_straddle(rig, j: int, avoid, z: float, descent, tilt: float = 0.0) -> 
     pts = geo.body_points(ph, j, z - 0.02)
     if len(pts) == 0:
         return None, c
-    near = lambda y: rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi  # noqa: E731
+    near = rig.near_yaw
     done = {round(near(y) % math.pi, 3) for y in geo.approach_yaws(ph, j, avoid)}
     cands = []
     for k in range(12):
@@ -307,7 +307,7 @@ def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
     yaw +- pi/2) whose poses at ``points`` IK reaches; ``yaw`` itself when none does."""
     from . import ik as ik_mod
     cands = [(0, yaw), (0, yaw + math.pi)] + ([(1, yaw + math.pi / 2), (1, yaw - math.pi / 2)] if free else [])
-    cands = [(q, rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi) for q, y in cands]
+    cands = [(q, rig.near_yaw(y)) for q, y in cands]
     cands = [y for q, y in sorted(cands, key=lambda c: (c[0], abs(c[1] - rig.yaw)))]
     for y in cands:
         if all(any(rig.ik.solve(p, ik_mod.down_mat(y), seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):

@@ -339,7 +339,7 @@ def flip(rig, _=None) -> dict:
                 raise PhysFail("unreachable", f"the flip's pose at {math.degrees(tilt):.0f} deg is out of reach "
                                f"(residual {r.pos_err * 1000:.0f} mm)")
             qs.append(r.q)
-        for _ in _sweep(rig, qs, FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], rig.allowed()):
+        for _ in rig.sweep(qs, FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], rig.allowed()):
             least = min(least, ph.obj_up(i))
             if ph.obj_up(i) < 0.0:
                 spill(rig, i)
@@ -357,11 +357,6 @@ def _flip_axis(rig) -> str:
     beside the pads along the finger axis: about x that offset levered the wall out of the
     pinch, about y it stays on the axis and the load is the one the grip already carries."""
     return "y" if rig.rim else "x"
-
-
-def _sweep(rig, qs, duration: float, allowed):
-    """:meth:`Rig.sweep` (one smooth joint motion through the waypoints ``qs``)."""
-    return rig.sweep(qs, duration, allowed)
 
 
 def _flip_plan(rig, tilts, over: int) -> tuple:

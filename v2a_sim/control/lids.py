@@ -164,7 +164,7 @@ def turn_to(rig, yaw: float, allowed, exact: bool = False) -> bool:
     if not exact:
         cands.sort(key=lambda y: abs((y - rig.yaw + math.pi) % (2 * math.pi) - math.pi))
     for y in cands:
-        y = rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi if not exact else y
+        y = rig.near_yaw(y) if not exact else y
         mat = ik_mod.down_mat(y)
         if any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)):
             rig.turn(y, allowed=allowed, exact=True)
@@ -237,7 +237,7 @@ def _hover_yaw(rig, i: int, allowed, path, yaw: float) -> float:
     if not forbid:
         return yaw
     for y in (yaw, rig.ph.obj_yaw(i) + math.pi / 2):
-        y = rig.yaw + (y - rig.yaw + math.pi) % (2 * math.pi) - math.pi
+        y = rig.near_yaw(y)
         for yy in (y, y + math.pi if y < rig.yaw else y - math.pi):
             if path_hits(rig, [(p, ik_mod.down_mat(yy)) for p in path], allowed, fingers=0.08, forbid=forbid) == set():
                 return yy

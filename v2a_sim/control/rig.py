@@ -243,6 +243,10 @@ class Rig:
         self.tick(2, allowed)
         self.converge(pos, allowed, True, tol)
 
+    def near_yaw(self, yaw: float) -> float:
+        """``yaw`` turned by whole turns to within half a turn of the hand's yaw."""
+        return self.yaw + (yaw - self.yaw + math.pi) % (2 * math.pi) - math.pi
+
     def turn(self, yaw: float, allowed=frozenset(), exact: bool = False) -> None:
         """Turn the hand (about the vertical) to a finger yaw: the nearer of yaw and yaw + pi, or ``exact``."""
         cur = self.yaw
