@@ -16,7 +16,7 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from engine import catalogue  # noqa: E402
-from v2a_sim.control import lids  # noqa: E402
+from v2a_sim.control import lid_pose  # noqa: E402
 from v2a_sim.control.physics import new  # noqa: E402
 from v2a_sim.control.rollout import physical  # noqa: E402
 from v2a_sim.dataset.scenes import make_object  # noqa: E402
@@ -56,11 +56,11 @@ def test_open_then_close_turns_the_lid(key, vi, mode, yaw):
     before = ph.obj_pos(0)[:2]  # where move::down left it (a narrow one is straddled and may shift)
     v, steps, rig = physical(ph, "move::0 move::down open", "open", [0], {})  # same start: deterministic
     assert v.success, (v, steps[-1])
-    assert ph.lid_angle(0) > lids.OPEN_RAD
+    assert ph.lid_angle(0) > lid_pose.OPEN_RAD
     assert np.linalg.norm(ph.obj_pos(0)[:2] - before) < 0.025  # opening did not drag it away (measured <= 2.2 cm)
     v, steps, rig = physical(ph, CYCLE, "open", [0], {})  # the same from the start, then closed again
     assert v.error is None, (v, steps[-1])
-    assert ph.lid_angle(0) < lids.CLOSED_RAD
+    assert ph.lid_angle(0) < lid_pose.CLOSED_RAD
 
 
 def test_preconditions_mirror_the_engine():
@@ -152,4 +152,4 @@ def test_open_with_the_near_lever_end_blocked(name, mode):
     ph = new({"objects": [_obj(*o) for o in objs]}, mode)
     v, steps, _ = physical(ph, plan, "open", [1], {})
     assert v.success, (v, steps[-1])
-    assert ph.lid_angle(1) > lids.OPEN_RAD
+    assert ph.lid_angle(1) > lid_pose.OPEN_RAD

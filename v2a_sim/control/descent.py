@@ -56,7 +56,7 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
     order = sorted((math.pi + k * math.pi / 4 for k in range(8)), key=score, reverse=True)
     ph.set_fingers(0.04)
     top = c[2] + ph.height[j]
-    from .lids import open_lid_margin  # a neighbour's open lid with room for the lagging arm
+    from .lid_pose import open_lid_margin  # a neighbour's open lid with room for the lagging arm
     with open_lid_margin(ph):
         a, yaw = _clear_rim(rig, j, avoid, order, np.array(c[:2]), r, top)
     if yaw is None:  # none checks clear: the freest rim point by the footprints, as before

@@ -13,7 +13,7 @@ import numpy as np
 from engine.scene import DIRECTIONS
 
 from . import geometry as geo
-from .lids import CLOSED_RAD, OPEN_RAD
+from .lid_pose import CLOSED_RAD, OPEN_RAD
 from .moves import STEP
 
 LIFTED_M = 0.02

@@ -206,7 +206,7 @@ def _aim_drop(rig, h: int) -> None:
     if ph.scene.objects[h].aff.fragile or z > p[2] - 0.03:
         rig.tick(6, rig.allowed())
         return
-    from .lids import clear_of_lid  # the hand's long side along an open lid's hinge, as lower_held turns it
+    from .lid_clear import clear_of_lid  # the hand's long side along an open lid's hinge, as lower_held turns it
     rig.descent_avoid = rig.avoid
     clear_of_lid(rig, j)
     path = [(np.array([xy[0], xy[1], p[2] + (z - p[2]) * k / 4]), ik_mod.down_mat(rig.yaw)) for k in range(1, 5)]
@@ -504,7 +504,7 @@ def fill(rig, _=None) -> dict:
         raise PhysFail("already_filled", f"object {i} is already full")
     c, r, _, rim = geo.cavity(ph, i)
     rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
-    from .lids import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
+    from .lid_pose import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
     reachable_turn(rig, [c[0], c[1], rim + 0.04], rig.allowed(i))
     rig.go([c[0], c[1], rim + 0.04], allowed=rig.allowed(i))
     set_liquid(rig, i, 0.8)

@@ -159,7 +159,7 @@ def move_down(rig, _=None) -> dict:
         raise PhysFail("no_object", "the arm is at home; move over an object first")
     j = rig.where if rig.where >= 0 else -1
     avoid, rig.avoid = rig.avoid, frozenset()
-    rig.descent_avoid = avoid  # what the held part's descent (lids.clear_of_lid) may not touch
+    rig.descent_avoid = avoid  # what the held part's descent (lid_clear.clear_of_lid) may not touch
     if rig.held >= 0:
         z = lower_held(rig, j)
         return {"bottom_z": round(z, 4)}

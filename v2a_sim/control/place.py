@@ -93,7 +93,7 @@ def lower_held(rig, j: int) -> float:
         c = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
         c = c + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])  # the held object's centre over c (a rim grip holds it off the tcp)
         rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
-        from .lids import clear_of_lid  # lid hook: the hand's long side along an open lid's hinge
+        from .lid_clear import clear_of_lid  # lid hook: the hand's long side along an open lid's hinge
         clear_of_lid(rig, j)
     bottom = placement_bottom(rig, j)
     goal = max(bottom + rig.hold_dz, _fingers_floor(rig, j)) if j >= 0 else bottom + rig.hold_dz
