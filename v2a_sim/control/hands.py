@@ -1,4 +1,4 @@
-"""Controllers of the hand primitives: grasp, release, measure, shake, rotate, flip, press_button, fill.
+"""Controllers of the grip primitives, grasp and release, and the checks every hand primitive shares.
 
 Physical models, each read from the simulated state:
 - grips: soft closes with ``SOFT_N`` per finger, hard with ``HARD_N``; an
@@ -7,17 +7,19 @@ Physical models, each read from the simulated state:
 - fragility: a glass or ceramic object breaks when a pad presses it harder than
   ``CRUSH_N`` (the net force of a finger, ``Physics.press_forces``) or when it hits
   something faster than ``IMPACT_MPS``.
-- weight: the wrist force sensor, held still, against the empty-hand tare.
+- release: over an open container a part is lowered in before it is let go; the
+  squeeze eases off before the fingers open.
+
+The held motions (shake, rotate, flip) are in :mod:`.held`, the appliance and liquid
+primitives (press_button, fill) in :mod:`.appliances`, the measurements in :mod:`.measure`.
 """
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
 from . import geometry as geo
 from . import ik as ik_mod
-from .moves import check_held, controller, rise
+from .moves import controller, rise
 from .place import goes_into
 from .physics import FINGER_CLOSE, G
 from .rig import PhysFail
@@ -38,9 +40,6 @@ CRUSH_N = 35.0
 RIM_MARGIN, RIM_MAX_N, RIM_ARM = 1.5, 30.0, 0.005
 IMPACT_MPS = 1.2
 WEIGHT_TOL = 0.05
-FLIP_HALF_S = {"attach": 0.8, "fingers": 1.5}  # s per half turn (over and back)
-FLIP_SAG = 0.01  # m: the half turn's kinematic check also 1 cm lower
-FLIP_TRIES = 16  # reachable flip poses tried for one whose path is clear of the other objects
 HOLD_X, HOLD_RAMP = 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's SUCTION_N, over 10 ticks
 
 
@@ -269,246 +268,3 @@ def _slide_out(rig, h: int) -> bool:
     finally:
         rig.held = held
     return True
-
-
-# ---------------------------------------------------------------- held-object motions
-@controller("shake")
-def shake(rig, _=None) -> dict:
-    i = _holding_up(rig)
-    ph = rig.ph
-    over = rig.over()
-    p = ph.tcp_pos()
-    mat = ik_mod.down_mat(rig.yaw)
-    qa, qb = rig.solve(p + [0, 0.03, 0], mat), rig.solve(p - [0, 0.03, 0], mat)
-    q0 = rig.q.copy()
-    fz = []
-    n = int(round(0.3 / ph.dt_tick))  # one cycle of 0.3 s
-    for cyc in range(2):
-        for k in range(n):
-            s = math.sin(2 * math.pi * k / n)
-            ph.set_arm_ctrl(q0 + (qa - q0) * max(s, 0) + (qb - q0) * max(-s, 0))
-            rig.tick(1, rig.allowed())
-            fz.append(ph.wrist_force())
-    ph.set_arm_ctrl(q0)
-    rig.tick(10, rig.allowed())
-    check_held(rig, "shaking")
-    rig.events.append(("shaken", i, over))
-    f = np.asarray(fz)
-    return {"over": over, "force_std_n": round(float(f[:, :2].std()), 3)}
-
-
-@controller("rotate")
-def rotate(rig, _=None) -> dict:
-    i = _holding_up(rig)
-    ph = rig.ph
-    y0 = ph.obj_yaw(i)
-    q = rig.q.copy()
-    q[6] += math.pi / 2 if q[6] + math.pi / 2 < ik_mod.LIMITS[6, 1] else -math.pi / 2
-    rig.joint_move(q, 0.6, rig.allowed())
-    rig.tick(10, rig.allowed())
-    rig.yaw = rig._yaw_of(ph.tcp_mat())
-    check_held(rig, "rotating")
-    turned = abs((ph.obj_yaw(i) - y0 + math.pi) % (2 * math.pi) - math.pi)
-    if abs(turned - math.pi / 2) > math.radians(20):
-        raise PhysFail("slip", f"object {i} turned {math.degrees(turned):.0f} deg instead of 90")
-    rig.events.append(("rotated", i))
-    return {"turned_deg": round(math.degrees(turned), 1)}
-
-
-@controller("flip")
-def flip(rig, _=None) -> dict:
-    i = _holding_up(rig)
-    ph = rig.ph
-    over = rig.over()
-    tilts = list(np.linspace(0.52, math.pi, 6)) + list(np.linspace(math.pi - 0.52, 0.0, 6))
-    p, sign, yaw = _flip_plan(rig, tilts, over)
-    rig.line(p, allowed=rig.allowed(), step=0.06)
-    if yaw != rig.yaw:  # the wrist half turn is reachable only with the hand turned about the vertical
-        rig.yaw = yaw
-        rig.go(p, ik_mod.down_mat(yaw), allowed=rig.allowed())
-    least = 1.0
-    # about the hand's x axis (the pads' friction carries the turn, not their torsion; y for a rim
-    # grip, _flip_axis), over and back as two smooth sweeps: 12 stop-and-go steps of 30 deg
-    # (~9 rad/s peaks) flung glasses out; finger grips turn slower (a pinched rim pivots under
-    # fast turns), the suction cup faster (a sealed part creeps on the lip the longer it hangs)
-    for half in (tilts[:len(tilts) // 2], tilts[len(tilts) // 2:]):
-        qs = [rig.q.copy()]
-        for tilt in half:  # the IK chain, each pose seeded by the last (from where the hand is now)
-            r = rig.ik.solve(p, ik_mod.down_mat(rig.yaw, sign * tilt, _flip_axis(rig)), qs[-1])
-            if not r.ok:  # never send the servos a pose IK did not reach
-                raise PhysFail("unreachable", f"the flip's pose at {math.degrees(tilt):.0f} deg is out of reach "
-                               f"(residual {r.pos_err * 1000:.0f} mm)")
-            qs.append(r.q)
-        for _ in rig.sweep(qs, FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], rig.allowed()):
-            least = min(least, ph.obj_up(i))
-            if ph.obj_up(i) < 0.0:
-                spill(rig, i)
-    rig.tick(10, rig.allowed())
-    check_held(rig, "flipping")
-    if least > -0.5:
-        raise PhysFail("slip", f"object {i} turned only to up-axis {least:.2f}")
-    rig.events.append(("flipped", i, over))
-    return {"over": over, "least_up": round(least, 3)}
-
-
-def _flip_axis(rig) -> str:
-    """The hand axis a flip turns about: x (across the fingers: the pads' friction carries the
-    turn) for a straddling grip; y (along the fingers) for a rim grip, whose container hangs
-    beside the pads along the finger axis: about x that offset levered the wall out of the
-    pinch, about y it stays on the axis and the load is the one the grip already carries."""
-    return "y" if rig.rim else "x"
-
-
-def _flip_plan(rig, tilts, over: int) -> tuple:
-    """(tcp point, tilt sign) where the whole half turn is reachable: IK checked before moving.
-
-    Heights first; when the hand is over nothing it may also shift up to 10 cm
-    towards the table centre (the arm reaches an inverted hand better there).
-    """
-    ph = rig.ph
-    p0 = ph.tcp_pos()
-    shifts, found = [np.zeros(3)], []
-    if over < 0:
-        toward = np.array([0.45, 0.0]) - p0[:2]
-        n = float(np.linalg.norm(toward))
-        if n > 1e-6:
-            shifts += [np.array([*(toward / n * min(d, n)), 0.0]) for d in (0.05, 0.1)]
-    for shift in shifts:
-        p1 = p0 + shift
-        if over < 0 and shift.any() and _over_xy(ph, p1[:2], rig.held) >= 0:
-            continue
-        # turned over, hand and wrist reach 24 cm below the tcp: keep them 2 cm above what stands near
-        near = [ph.obj_pos(j)[2] + ph.height[j] for j in range(ph.n) if j != rig.held
-                and np.linalg.norm(ph.obj_pos(j)[:2] - p1[:2]) < 0.2]
-        zmin = max(near, default=0.0) + 0.26
-        for dz in sorted((0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.2), key=lambda v: (p1[2] + v < zmin, v)):
-            for dyaw in (0.0, math.pi / 2, -math.pi / 2):
-                for sign in (1.0, -1.0):
-                    p, yaw = p1 + [0, 0, dz], rig.yaw + dyaw
-                    if _reachable(rig, p, tilts, sign, yaw):
-                        found.append((p, sign, yaw))
-                        if _flip_clear(rig, p0, p, tilts, sign, yaw):
-                            return found[-1]
-                        if len(found) >= FLIP_TRIES:
-                            return found[0]
-    if found:
-        return found[0]
-    raise PhysFail("unreachable", f"no pose near {np.round(p0, 2).tolist()} allows a wrist half turn")
-
-
-def _flip_clear(rig, p0, p, tilts, sign, yaw) -> bool:
-    """The rise to ``p``, the turn to ``yaw`` and the half turn keep every link off the other
-    objects (a kinematic check of the IK path; the held object itself is not checked)."""
-    from .kinematics import path_hits
-    down = ik_mod.down_mat(rig.yaw)
-    poses = [(p0 + (p - p0) * t, down) for t in (0.5, 1.0)] + [(p, ik_mod.down_mat(yaw))]
-    poses += [(p, ik_mod.down_mat(yaw, sign * t, _flip_axis(rig))) for t in tilts]
-    # and FLIP_SAG lower: the inverted arm reaches its pose (it sags and swings a little) where
-    # the stop-and-go turn never did, so a path clear by a hair touched a kettle's lid knob
-    poses += [(p - [0, 0, FLIP_SAG], ik_mod.down_mat(yaw, sign * t, _flip_axis(rig))) for t in tilts if t > math.pi / 2]
-    return path_hits(rig, poses, rig.allowed()) == set()
-
-
-def _reachable(rig, p, tilts, sign, yaw) -> bool:
-    q = rig.q
-    for tilt in tilts:
-        r = rig.ik.solve(p, ik_mod.down_mat(yaw, sign * tilt, _flip_axis(rig)), q)
-        if not r.ok:
-            return False
-        q = r.q
-    return True
-
-
-def _over_xy(ph, xy, held: int) -> int:
-    for j in range(ph.n):
-        if j != held and geo.inside_footprint(ph, j, xy):
-            return j
-    return -1
-
-
-def spill(rig, i: int) -> None:
-    """The liquid column leaves a container whose opening faces down."""
-    ph = rig.ph
-    if ph.liquid_mass(i) > 0:
-        set_liquid(rig, i, 0.0)
-        rig.notes.append(f"the liquid of object {i} spilled")
-
-
-def set_liquid(rig, i: int, fraction: float) -> None:
-    import mujoco
-    from v2a_sim.sim import objects as objects_mod
-    ph = rig.ph
-    objects_mod.set_fill(ph.model, ph.twin.objects[i], fraction)
-    mujoco.mj_setConst(ph.model, ph.scratch)
-
-
-# ---------------------------------------------------------------- appliances
-@controller("press_button")
-def press_button(rig, _=None) -> dict:
-    i = _lowered_empty(rig)
-    ph = rig.ph
-    b = ph.twin.objects[i].button_slide
-    if not b:
-        raise PhysFail("not_powered", f"object {i} has no button to press")
-    from v2a_sim.sim import objects as objects_mod
-    bpos = ph.data.xpos[ph.model.body(b[:-len("_slide")]).id].copy()
-    ph.set_fingers(0.0)
-    top = bpos[2] + 0.010
-    clear = max(ph.tcp_pos()[2], ph.obj_pos(i)[2] + ph.height[i] + 0.03)
-    rig.line([*ph.tcp_pos()[:2], clear], allowed=rig.allowed(i))
-    out = bpos[:2] - ph.obj_pos(i)[:2]  # the hand's long (finger) axis along the body, not into it
-    rig.turn(math.atan2(out[1], out[0]) + math.pi / 2, allowed=rig.allowed(i))
-    rig.go([bpos[0], bpos[1], clear], allowed=rig.allowed(i))
-    bgeom = ph.model.geom(b[:-len("_slide")] + "_collision").id
-    z = clear
-    while z > top + 0.03:  # down to just above the button, stopping on the body
-        z = max(z - 0.02, top + 0.03)
-        rig.go([bpos[0], bpos[1], z], speed=0.2, allowed=rig.allowed(i), settle=1, tol=None)
-        _body_in_the_way(rig, i, bgeom)
-    peak, was = 0.0, rig.switch[i]
-    while z > top - 0.012:
-        z -= 0.002
-        rig.go([bpos[0], bpos[1], z], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
-        peak = max(peak, ph.button_travel(i))
-        if peak < 0.001:
-            _body_in_the_way(rig, i, bgeom)
-        if peak > objects_mod.BUTTON_ON_M + 0.001:
-            break
-    rig.line([bpos[0], bpos[1], clear], allowed=rig.allowed(i), step=0.06)
-    if peak < objects_mod.BUTTON_ON_M:
-        raise PhysFail("not_pressed", f"the button of object {i} travelled only {peak * 1000:.1f} mm")
-    rig.switch[i] = not was
-    return {"travel_mm": round(peak * 1000, 2), "on": rig.switch[i]}
-
-
-def _body_in_the_way(rig, i: int, bgeom: int) -> None:
-    ph = rig.ph
-    g1, g2 = ph.contacts()
-    for a, b in zip(g1, g2):
-        if (ph.arm_geom[a] and ph.owner[b] == i and b != bgeom) or (ph.arm_geom[b] and ph.owner[a] == i and a != bgeom):
-            raise PhysFail("button_blocked", f"the hand meets the body of object {i} before its button")
-
-
-@controller("fill")
-def fill(rig, _=None) -> dict:
-    i = _lowered_empty(rig)
-    ph = rig.ph
-    info = ph.twin.objects[i]
-    if not info.liquid:
-        raise PhysFail("not_fillable", f"object {i} has no cavity that holds liquid")
-    if info.lid_hinge and ph.lid_angle(i) < 1.0:
-        raise PhysFail("lid_closed", f"the lid of object {i} is closed ({ph.lid_angle(i):.2f} rad)")
-    if ph.obj_up(i) < 0.9:
-        raise PhysFail("not_upright", f"object {i} is not upright")
-    if ph.liquid_mass(i) > 0:
-        raise PhysFail("already_filled", f"object {i} is already full")
-    c, r, _, rim = geo.cavity(ph, i)
-    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
-    from .lid_pose import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
-    reachable_turn(rig, [c[0], c[1], rim + 0.04], rig.allowed(i))
-    rig.go([c[0], c[1], rim + 0.04], allowed=rig.allowed(i))
-    set_liquid(rig, i, 0.8)
-    rig.tick(25, rig.allowed(i))
-    if ph.liquid_mass(i) <= 0 or ph.obj_up(i) < 0.9:
-        raise PhysFail("spilled", f"the liquid did not stay in object {i}")
-    return {"liquid_g": round(ph.liquid_mass(i) * 1000, 1)}

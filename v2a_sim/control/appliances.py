@@ -1,0 +1,102 @@
+"""Controllers of the appliance primitives, press_button and fill, and the twin's liquid column.
+
+``press_button`` lowers the closed fingertip onto the button body until its slide travels past
+``BUTTON_ON_M`` (the switch is a latch); ``fill`` sets the liquid column of an open, upright, empty
+cavity (the twin has no fluid: pouring is modelled, its preconditions are physical); ``spill`` empties
+it when the opening faces down (a flip).
+"""
+from __future__ import annotations
+
+import math
+
+from . import geometry as geo
+from .hands import _lowered_empty
+from .moves import controller
+from .rig import PhysFail
+
+
+def spill(rig, i: int) -> None:
+    """The liquid column leaves a container whose opening faces down."""
+    ph = rig.ph
+    if ph.liquid_mass(i) > 0:
+        set_liquid(rig, i, 0.0)
+        rig.notes.append(f"the liquid of object {i} spilled")
+
+
+def set_liquid(rig, i: int, fraction: float) -> None:
+    import mujoco
+    from v2a_sim.sim import objects as objects_mod
+    ph = rig.ph
+    objects_mod.set_fill(ph.model, ph.twin.objects[i], fraction)
+    mujoco.mj_setConst(ph.model, ph.scratch)
+
+
+@controller("press_button")
+def press_button(rig, _=None) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    b = ph.twin.objects[i].button_slide
+    if not b:
+        raise PhysFail("not_powered", f"object {i} has no button to press")
+    from v2a_sim.sim import objects as objects_mod
+    bpos = ph.data.xpos[ph.model.body(b[:-len("_slide")]).id].copy()
+    ph.set_fingers(0.0)
+    top = bpos[2] + 0.010
+    clear = max(ph.tcp_pos()[2], ph.obj_pos(i)[2] + ph.height[i] + 0.03)
+    rig.line([*ph.tcp_pos()[:2], clear], allowed=rig.allowed(i))
+    out = bpos[:2] - ph.obj_pos(i)[:2]  # the hand's long (finger) axis along the body, not into it
+    rig.turn(math.atan2(out[1], out[0]) + math.pi / 2, allowed=rig.allowed(i))
+    rig.go([bpos[0], bpos[1], clear], allowed=rig.allowed(i))
+    bgeom = ph.model.geom(b[:-len("_slide")] + "_collision").id
+    z = clear
+    while z > top + 0.03:  # down to just above the button, stopping on the body
+        z = max(z - 0.02, top + 0.03)
+        rig.go([bpos[0], bpos[1], z], speed=0.2, allowed=rig.allowed(i), settle=1, tol=None)
+        _body_in_the_way(rig, i, bgeom)
+    peak, was = 0.0, rig.switch[i]
+    while z > top - 0.012:
+        z -= 0.002
+        rig.go([bpos[0], bpos[1], z], speed=0.1, allowed=rig.allowed(i), settle=1, tol=None)
+        peak = max(peak, ph.button_travel(i))
+        if peak < 0.001:
+            _body_in_the_way(rig, i, bgeom)
+        if peak > objects_mod.BUTTON_ON_M + 0.001:
+            break
+    rig.line([bpos[0], bpos[1], clear], allowed=rig.allowed(i), step=0.06)
+    if peak < objects_mod.BUTTON_ON_M:
+        raise PhysFail("not_pressed", f"the button of object {i} travelled only {peak * 1000:.1f} mm")
+    rig.switch[i] = not was
+    return {"travel_mm": round(peak * 1000, 2), "on": rig.switch[i]}
+
+
+def _body_in_the_way(rig, i: int, bgeom: int) -> None:
+    ph = rig.ph
+    g1, g2 = ph.contacts()
+    for a, b in zip(g1, g2):
+        if (ph.arm_geom[a] and ph.owner[b] == i and b != bgeom) or (ph.arm_geom[b] and ph.owner[a] == i and a != bgeom):
+            raise PhysFail("button_blocked", f"the hand meets the body of object {i} before its button")
+
+
+@controller("fill")
+def fill(rig, _=None) -> dict:
+    i = _lowered_empty(rig)
+    ph = rig.ph
+    info = ph.twin.objects[i]
+    if not info.liquid:
+        raise PhysFail("not_fillable", f"object {i} has no cavity that holds liquid")
+    if info.lid_hinge and ph.lid_angle(i) < 1.0:
+        raise PhysFail("lid_closed", f"the lid of object {i} is closed ({ph.lid_angle(i):.2f} rad)")
+    if ph.obj_up(i) < 0.9:
+        raise PhysFail("not_upright", f"object {i} is not upright")
+    if ph.liquid_mass(i) > 0:
+        raise PhysFail("already_filled", f"object {i} is already full")
+    c, r, _, rim = geo.cavity(ph, i)
+    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
+    from .lid_pose import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
+    reachable_turn(rig, [c[0], c[1], rim + 0.04], rig.allowed(i))
+    rig.go([c[0], c[1], rim + 0.04], allowed=rig.allowed(i))
+    set_liquid(rig, i, 0.8)
+    rig.tick(25, rig.allowed(i))
+    if ph.liquid_mass(i) <= 0 or ph.obj_up(i) < 0.9:
+        raise PhysFail("spilled", f"the liquid did not stay in object {i}")
+    return {"liquid_g": round(ph.liquid_mass(i) * 1000, 1)}
