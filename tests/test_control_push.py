@@ -87,17 +87,17 @@ def test_pushed_tall_objects_stay_upright():
 def test_tip_rule_and_contact_height():
     """The tip height grows with the half width and falls with friction; a pitched hand meets a wall
     with its fingertips, an upright one with the hand body when the object reaches it."""
-    from v2a_sim.control import push
-    assert push.contact_height(0.20, 0.035, push.PUSH_TILT) == pytest.approx(0.035 - push.TIP_DZ)
-    assert push.contact_height(0.20, 0.035, 0.0) == pytest.approx(0.035 + push.BODY_DZ)
-    low = push.contact_height(0.03, 0.0105, 0.0)
+    from v2a_sim.control import tipping
+    assert tipping.contact_height(0.20, 0.035, tipping.PUSH_TILT) == pytest.approx(0.035 - tipping.TIP_DZ)
+    assert tipping.contact_height(0.20, 0.035, 0.0) == pytest.approx(0.035 + tipping.BODY_DZ)
+    low = tipping.contact_height(0.03, 0.0105, 0.0)
     assert 0.0 < low < 0.03
     # the candidate tilts for a tall narrow object put the pitched hand first, and drop any that tip
     ph = _Fake(height=0.15, bbox=(0.044, 0.044, 0.15), roughness=0.35)
     u = np.array([1.0, 0.0])
-    tilts = push._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.75 * 0.022 / 0.35)
+    tilts = tipping._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.75 * 0.022 / 0.35)
     assert tilts and all(t != 0.0 for t in tilts)
-    assert push._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.001) == []
+    assert tipping._tilts(ph, 0, math.pi / 2, u, 0.035, zmax=0.001) == []
 
 
 @pack_meshes
@@ -106,20 +106,20 @@ def test_tip_lever_is_the_foot_of_a_slender_glass():
     rim's reach, so its tip height is well below the bounding box's; a mug (not slender) keeps the
     bounding box's reach; thin parts are pushed with the pads below a 2 mm blade."""
     from v2a_sim.control import geometry as geo
-    from v2a_sim.control import push
+    from v2a_sim.control import tipping
     from v2a_sim.control.physics import new
     u = np.array([1.0, 0.0])
     ph = new(_scene("glass3", 0.0))
     box = geo._radius_towards(ph, 0, ph.obj_pos(0)[:2] + u)
-    assert push.slender(ph, 0) and push.base_lever(ph, 0, u) < 0.65 * box
-    assert push.tip_height(ph, 0, u) < 0.65 * box / ph.scene.objects[0].aff.roughness
-    assert push.Z_LOW_TILT in push._heights(ph, 0)
+    assert tipping.slender(ph, 0) and tipping.base_lever(ph, 0, u) < 0.65 * box
+    assert tipping.tip_height(ph, 0, u) < 0.65 * box / ph.scene.objects[0].aff.roughness
+    assert tipping.Z_LOW_TILT in tipping._heights(ph, 0)
     ph = new(_scene("mug2", 0.0))
-    assert not push.slender(ph, 0)
+    assert not tipping.slender(ph, 0)
     box = geo._radius_towards(ph, 0, ph.obj_pos(0)[:2] + u)
-    assert push.tip_height(ph, 0, u) == pytest.approx(box / ph.scene.objects[0].aff.roughness)
+    assert tipping.tip_height(ph, 0, u) == pytest.approx(box / ph.scene.objects[0].aff.roughness)
     ph = new(_scene("scissors1", 0.0))
-    assert push._heights(ph, 0) == [push.Z_THIN] and push.Z_THIN - push.TIP_DZ < 0.001
+    assert tipping._heights(ph, 0) == [tipping.Z_THIN] and tipping.Z_THIN - tipping.TIP_DZ < 0.001
 
 
 class _Fake:
@@ -138,13 +138,13 @@ def test_push_a_pan_along_its_handle_straddles_it():
     round it and push the pan's body either side of it (in val scenes the closed fingers pushed
     the handle's end of the 2.9 kg pan, which slid under them and lifted the hand: 1.3-3 cm of the
     step); every other push keeps them closed, and all four slide it one step."""
-    from v2a_sim.control import push as P
+    from v2a_sim.control import push_pose, tipping
     from v2a_sim.control.physics import new
     from v2a_sim.control.rollout import rollout
     for yaw in (0.0, math.pi / 2):
         ph = new(_scene("pan1", yaw))
         u = {d: np.asarray(v, float) for d, v in {"front": (1, 0), "behind": (-1, 0), "left": (0, -1), "right": (0, 1)}.items()}
-        along = [d for d in DIRS if P.straddle(ph, 0, ph.obj_pos(0)[:2], u[d], P.Z_LOW) is not None]
+        along = [d for d in DIRS if push_pose.straddle(ph, 0, ph.obj_pos(0)[:2], u[d], tipping.Z_LOW) is not None]
         assert len(along) == 1, along  # only the push that the handle trails
         for d in DIRS:
             out = rollout(ph, "push_dir", [0], {"direction": d}, ["move::0", "move::down", f"move::{d}"])

@@ -1,0 +1,210 @@
+"""Where and how the hand pushes (for ``push``): the pose search before the stroke.
+
+Candidate approaches (behind the centre, coming down farther back, from the side, off the centre
+line, open round a trailing handle), finger yaws, heights and pitches are checked kinematically on a
+scratch copy of the state (``_first_hit``): the first whose whole path (across, down, in, the stroke)
+keeps every link off the other objects is the :class:`Pose`; when none is clear, the one that goes
+farthest before its first touch.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from . import geometry as geo
+from . import ik as ik_mod
+from .moves import STEP
+from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height
+
+PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
+DROPS = (0.0, 0.03, 0.06)  # come down this much farther back (a lid's thumb lever, an overhanging top)
+TIP_SAFETY = 0.75  # push no higher than this share of the height at which the object would tip
+YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as any: nearest to across first
+SIDE_DROP = 0.06  # a fallback way in: down this far to one side of the start, then in at push height
+OPEN_HALF, FINGER_W, PROTRUDE_M = 0.035, 0.017, 0.02  # straddling a handle: fingers' inner faces 3.5 cm
+# either side of the line, 17 mm wide; for a part sticking out at least 2 cm behind where they meet the body
+OFF_STEP = 0.01  # off-centre strokes: centred on the first contact point or this far to either side (of the 34 mm fingertips' 17 mm half width)
+MORE_YAWS, MORE_HEIGHTS = 6, 2  # the fallback approaches try the clearest yaws (and flips) and first heights
+STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
+
+
+class Pose(NamedTuple):
+    yaw: float
+    z: float
+    tilt: float
+    drop: np.ndarray  # where the hand comes down (xy), at or behind the start
+    mat: np.ndarray
+    clear: bool = True  # False: no candidate's path was clear; this one goes farthest before a touch
+    start: np.ndarray | None = None  # where the stroke starts (behind the centre, or off it on the trailing face)
+    fingers: float = 0.0  # half opening: 0 closed, else open round a handle the fingers straddle
+
+
+def _push_yaws(ph, i: int, start, u, ride) -> list:
+    """Yaws of the closed fingers for a push, best first: across the push (a wide pusher) unless
+    another yaw, in 15-degree steps, keeps the 20 cm hand farther from the other objects along
+    the whole stroke (start to one step and a bit beyond); nearest to across first."""
+    across = math.atan2(u[1], u[0]) + math.pi / 2
+    others = [k for k in range(ph.n) if k != i and k not in ride]
+    stops = [start + u * t for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
+
+    def clear(yaw):
+        v = np.array([math.cos(yaw), math.sin(yaw)])
+        best = 1e9
+        for p in stops:
+            for k in others:
+                pk = ph.obj_pos(k)[:2]
+                t = float(np.clip(np.dot(pk - p, v), -geo.HAND_HALF_LEN, geo.HAND_HALF_LEN))
+                best = min(best, geo.footprint_gap_point(ph, k, p + t * v) - 0.025)
+        return best
+    cands = [across + k * math.pi / 12 for k in range(-5, 7)]
+    if not others:
+        return sorted(cands, key=lambda y: abs(y - across))
+    return sorted(cands, key=lambda y: (-round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
+
+
+def _first_hit(rig, poses, fingers: float = 0.0) -> int:
+    """Index of the first of ``poses`` ((tcp point, orientation, allowed)) at which the arm would
+    touch an object outside that pose's allowed set (a kinematic check on a scratch copy of the
+    state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
+    len(poses) when the path is clear, -1 when a pose is out of reach."""
+    import mujoco
+    from .kinematics import _POSE_DATA
+    ph = rig.ph
+    d = _POSE_DATA.get(ph)
+    if d is None:
+        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    q = np.asarray(rig.q, float)
+    d.qpos[:] = ph.data.qpos
+    d.qpos[ph.finger_qadr] = fingers
+    for k, (p, mat, ok) in enumerate(poses):
+        r = rig.ik.solve(p, mat, q)
+        if not r.ok:
+            r = rig.ik.solve(p, mat, ik_mod.REST)
+            if not r.ok:
+                return -1
+        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
+        for t in np.arange(1, n + 1) / n:
+            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
+            mujoco.mj_fwdPosition(ph.model, d)
+            if any(o not in ok for o in ph.arm_touches(d)):
+                return k
+        q = np.asarray(r.q, float)
+    return len(poses)
+
+
+def _approaches(ph, i: int, c, start, u) -> list:
+    """Where the hand pushes from and how it gets there, best first: (start, drop, via) with the
+    stroke from ``start`` along u, the hand coming down at ``drop`` and moving at push height
+    through ``via`` to the start. First straight behind the centre, coming down there or 3 or 6 cm
+    farther back; then (tried only when none of those is clear) coming down 6 cm to either side
+    and sliding in behind at push height (a kettle's lid lever behind the object caught the
+    descending hand body), and strokes off the centre line whose flat hand face still covers the
+    point of the outline that it meets first (a rotated toaster's corner off the centre line, with
+    a neighbour behind its other end): the force still goes along u through that point."""
+    n = np.array([-u[1], u[0]])
+    main = [(start, start - u * b, [start - u * (b / 2)] if b else []) for b in DROPS]
+    ls = support_offset(ph, i, c, u)
+    offs = [0.0] + [o for o in (ls, ls + OFF_STEP, ls - OFF_STEP) if abs(o) > 0.004]
+    more = []
+    for o in offs:
+        s = start + n * o
+        if o:
+            more.append((s, s, []))
+        for side in (SIDE_DROP, -SIDE_DROP):
+            d = s + n * side
+            more.append((s, d, [s + n * (side / 2)]))
+    return main, more
+
+
+def support_offset(ph, i: int, c, u) -> float:
+    """Lateral offset (along u turned left) of the point of object i's outline farthest behind its
+    centre against a push along u: where a flat hand face pushing along u first meets it (a
+    rotated box's corner, a round bowl's back on its centre line)."""
+    p = geo.body_points(ph, i)
+    if len(p) == 0:
+        return 0.0
+    q = p[:, :2] - c
+    back = -(q @ u)
+    lat = q @ np.array([-u[1], u[0]])
+    near = lat[back >= back.max() - 0.002]  # the trailing face's points within 2 mm of the farthest
+    return float((near.min() + near.max()) / 2.0)
+
+
+def straddle(ph, i: int, c, u, z: float):
+    """(half opening, depth of the fingers' contact behind the centre, lateral offset of the
+    fingers' centre) for a push with the fingers open round a part that sticks out behind object i
+    (a pan's handle), or None: the closed fingers would push that part's end (a 1 cm thick handle
+    slid under them, lifting the hand, and turned the 2.9 kg pan) while open ones, centred on it,
+    pass either side of it under the hand body and meet the body beside it."""
+    p = geo.body_points(ph, i)
+    if len(p) == 0:
+        return None
+    q = p[:, :2] - c
+    back, lat = -(q @ u), q @ np.array([-u[1], u[0]])
+    o = float(lat[np.argmax(back)])  # centred on the farthest-back point, then on what sticks out (a slanted handle)
+    for _ in range(2):
+        a = np.abs(lat - o)
+        band = (a >= OPEN_HALF) & (a <= OPEN_HALF + FINGER_W)
+        if not (band & (lat > o)).any() or not (band & (lat < o)).any():
+            return None
+        contact = float(back[band].max())
+        out = back > contact + 0.005  # what lies behind the fingers' contact passes between them
+        if back.max() - contact < PROTRUDE_M:
+            return None
+        o = float((lat[out].min() + lat[out].max()) / 2.0)
+    if np.abs(lat[out] - o).max() > OPEN_HALF - 0.006 or p[out, 2].max() > z + BODY_DZ - 0.01:
+        return None
+    return OPEN_HALF, contact, o
+
+
+def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
+    """The first (approach, height, yaw, tilt) whose path IK reaches with every link clear of the
+    other objects: across from where the hand turns to above the drop point and down (clear of
+    the pushed object too until push height), through the approach's way in at push height to its
+    start, and the stroke; heights and tilts that would tip the object are not tried. When none is
+    clear, the one whose path goes farthest before its first touch."""
+    ph = rig.ph
+    zmax = TIP_SAFETY * tip_height(ph, i, u)
+    near = lambda y: rig.yaw + (y - rig.yaw + math.pi / 2) % math.pi - math.pi / 2  # noqa: E731  (as rig.turn)
+    yaws = [v for y in _push_yaws(ph, i, start, u, ride) for v in (near(y), near(y) + math.pi)]
+    p0 = ph.tcp_pos()[:2]
+    free = allowed - {i}
+    heights = [z for z in _heights(ph, i) if any(_tilts(ph, i, y, u, z, zmax) for y in yaws)]
+    tips = not heights  # every height tips it: the lowest, upright (the one nearest to sliding it)
+    heights = heights or [min(_heights(ph, i))]
+    c = ph.obj_pos(i)[:2]
+    main, more = _approaches(ph, i, c, start, u)
+    groups = [(main, yaws, heights, 0.0), (more, yaws[:2 * MORE_YAWS], heights[:MORE_HEIGHTS], 0.0)]
+    st = straddle(ph, i, c, u, min(heights))
+    if st is not None:  # open round the handle first (fingers across the push)
+        s0 = c - u * (st[1] + PUSH_GAP) + np.array([-u[1], u[0]]) * st[2]
+        across = near(math.atan2(u[1], u[0]) + math.pi / 2)
+        groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0]))
+    best, best_k = None, -2
+    for group, ys, zs, fingers in groups:
+        for z in zs:
+            for s, drop, via in group:
+                stroke = [((*(s + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, STROKE_N)]
+                over = [((*(p0 + (drop - p0) * t), zt), free) for t in (0.0, 0.5)]
+                fall = [((drop[0], drop[1], zz), free)
+                        for zz in np.linspace(zt, z, max(2, int(math.ceil((zt - z) / 0.02)) + 1))]
+                fall[-1] = (fall[-1][0], allowed)  # at push height the hand may touch the object (a lid's lever)
+                path = over + fall + [((v[0], v[1], z), free) for v in via] + stroke
+                for y in ys:
+                    tl = _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else [])
+                    if group is more:
+                        tl = tl + _lean_tilts(ph, i, y, u, z, zmax)
+                    for tilt in tl:
+                        mat = _mat(y, tilt)
+                        k = _first_hit(rig, [(p, mat, a) for p, a in path], fingers)
+                        if k == len(path):
+                            return Pose(y, z, tilt, drop, mat, True, s, fingers)
+                        if k > best_k:
+                            best, best_k = Pose(y, z, tilt, drop, mat, False, s, fingers), k
+    return best
+
+
+def _mat(yaw: float, tilt: float) -> np.ndarray:
+    return ik_mod.down_mat(yaw, tilt, "y") if tilt else ik_mod.down_mat(yaw)

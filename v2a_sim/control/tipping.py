@@ -1,0 +1,122 @@
+"""The push's heights and hand pitches, and which of them would tip the pushed object (for ``push``).
+
+A push along u tips an object over its leading edge instead of sliding it when the friction force
+times the contact height exceeds its weight times the lever (half its width, or for a slender part
+the centre of mass's distance to the front edge of its foot): ``tip_height``.  ``contact_height`` says
+where an upright or pitched hand meets the object at a tcp height; ``_heights`` and ``_tilts`` give
+the candidates, best first, that stay below the tipping height.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import geometry as geo
+
+TALL_M, PUSH_TILT = 0.075, math.radians(30)  # pushes of taller objects pitch the hand (see _tilts)
+TIP_RATIO = 1.5  # ... when they are also this many times taller than wide (a toaster is not)
+TILTS = (PUSH_TILT, math.radians(20))  # 20 degrees still puts the hand body 4 mm behind the fingertips
+Z_LOW = 0.0105  # the lowest push height (tcp): the fingertips 1.5 mm above the table
+Z_LOW_TILT = 0.0165  # ... with the hand pitched, whose pads' edges dip 4.5 mm lower (at 1.3 cm they
+# scraped the table and wedged under a mug's foot, tipping it)
+THIN_M, Z_THIN = 0.005, 0.0097  # parts thinner than this are pushed with the pads 0.7 mm above the table
+BODY_DZ, TIP_DZ = 0.045, 0.009  # the hand body starts this far above the tcp; the fingertips end below it
+
+
+def tip_height(ph, i: int, u) -> float:
+    """Contact height above which a push along u tips object i over its leading edge instead of
+    sliding it (the friction force mu m g times the height against m g times the lever): for a tall
+    narrow part (``slender``) the lever is the centre of mass's distance to the leading edge of the
+    foot it stands on (a glass flaring out from a foot half as wide tipped where its bounding box
+    said it would slide), else the bounding box's reach (a mug whose foot sits off its centre
+    slides upright at 3.5 cm, and low pitched pushes, all its foot would allow, tipped it)."""
+    c = ph.obj_pos(i)[:2]
+    r = base_lever(ph, i, u) if slender(ph, i) else geo._radius_towards(ph, i, c + u)
+    return r / max(float(ph.scene.objects[i].aff.roughness), 0.05)
+
+
+def slender(ph, i: int) -> bool:
+    """Taller than TIP_RATIO times its narrow width (a glass, a can, a thermos; not a mug)."""
+    return ph.height[i] >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2])
+
+
+def base_lever(ph, i: int, u) -> float:
+    """How far the leading edge of object i's standing base (its collision points within 3 mm of
+    its bottom) lies ahead of its centre of mass along u: a glass that flares out stands on a foot
+    half as wide as its rim (glass3: 3.4 of 6.5 cm); at most the bounding box's reach."""
+    c = ph.obj_pos(i)[:2]
+    r = geo._radius_towards(ph, i, c + u)
+    p = geo.body_points(ph, i)
+    if len(p) == 0:
+        return r
+    foot = p[p[:, 2] <= p[:, 2].min() + 0.003][:, :2]
+    com = ph.data.xipos[ph.body_of[i]][:2]
+    return float(min(r, max(0.0, float(np.max((foot - com) @ u)))))
+
+
+def contact_height(h: float, z: float, tilt: float) -> float:
+    """Where the hand meets a vertical wall of height h with the tcp at z: a tilted hand leads
+    with its fingertips; an upright one with the hand body when the object reaches it (it stands
+    1.5 cm ahead of the fingers), else along the fingers' face (its middle)."""
+    if tilt:
+        return max(z - TIP_DZ, 0.0)
+    if h > z + BODY_DZ:
+        return z + BODY_DZ
+    return (max(z - TIP_DZ, 0.0) + min(h, z + BODY_DZ)) / 2.0
+
+
+def _push_tilt(yaw: float, u) -> float:
+    """Pitch about the finger axis that points the fingertips along the push (0 when the fingers
+    lie along it: the tilt would turn them sideways)."""
+    xu = -math.sin(yaw) * u[0] + math.cos(yaw) * u[1]  # the hand's x axis against the push
+    return math.copysign(PUSH_TILT, xu) if abs(xu) > 0.7 else 0.0
+
+
+def _tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
+    """Hand pitches to try at (yaw, z), best first, those that do not tip the object.
+
+    The hand body is 5 cm wide, 1.5 cm wider than the closed fingers, and starts 4.5 cm above the
+    tcp: on an object taller than ``TALL_M`` (and ``TIP_RATIO`` times its width) it would push the
+    upper part and tip a glass over. There the hand pitches about the finger axis, fingertips
+    forward, which puts the hand body behind the fingers' face.
+    """
+    h = ph.height[i]
+    sign = _push_tilt(yaw, u)
+    tall = h >= TALL_M and h >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2])
+    tilted = [math.copysign(t, sign) for t in TILTS] if sign else []
+    order = tilted + [0.0] if tall else [0.0] + tilted
+    return [t for t in order if contact_height(h, z, t) <= zmax and (z >= Z_LOW_TILT - 1e-9 or not t)]
+
+
+def _lean_tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
+    """Pitches leaning the hand body forward over the object, fingertips back (a fallback for a
+    neighbour behind the object: the body 2 cm farther from it); the fingers' slanted face meets
+    the object with its upper end, at most the body's height, which must not tip it."""
+    sign = _push_tilt(yaw, u)
+    if not sign or min(ph.height[i], z + BODY_DZ) > zmax:
+        return []
+    return [-sign * PUSH_TILT]
+
+
+def _heights(ph, i: int) -> list:
+    """Push heights (tcp): half the object's height (1.05-3.5 cm; thin parts: fingertips just above
+    the table), the height where the hand body passes over the object's top, one 3 cm higher (the
+    hand body over low neighbours), and last, for slender parts, a pitched push 1.65 cm up (the
+    lowest contact: a glass on a narrow foot that the others would tip) and the fingertips just
+    above the table."""
+    h = ph.height[i]
+    if h < THIN_M:  # scissors, knives: 1.5 mm of clearance let the pads ride over a 2 mm blade
+        return [Z_THIN]
+    zp = max(Z_LOW, min(h / 2.0, 0.035))
+    out = [zp]
+    over = h - BODY_DZ + 0.006
+    if zp + 0.005 < over < zp + 0.03:
+        out.append(over)
+    if h - 0.008 > zp + 0.01:
+        out.append(min(h - 0.008, zp + 0.03))
+    if zp > Z_LOW_TILT + 0.005 and slender(ph, i):
+        out.append(Z_LOW_TILT)
+    if zp > Z_LOW + 0.005:
+        out.append(Z_LOW)
+    return out
