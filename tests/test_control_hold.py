@@ -19,7 +19,8 @@ from engine.checker import parse_tokens  # noqa: E402
 from engine.scene import from_record  # noqa: E402
 from engine.world import World  # noqa: E402
 from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control.physics import FINGER_CLOSE, new  # noqa: E402
+from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.physics_setup import FINGER_CLOSE  # noqa: E402
 from v2a_sim.control.registry import CONTROLLERS  # noqa: E402
 from v2a_sim.control.rig import PhysFail  # noqa: E402
 from v2a_sim.control.rollout import execute, rollout  # noqa: E402

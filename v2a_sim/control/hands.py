@@ -21,7 +21,8 @@ from . import geometry as geo
 from . import ik as ik_mod
 from .moves import controller, rise
 from .place import goes_into
-from .physics import FINGER_CLOSE, G
+from .physics import G
+from .physics_setup import FINGER_CLOSE
 from .rig import PhysFail
 from ..sim.suction import SUCTION_N
 

@@ -14,7 +14,8 @@ import numpy as np
 from . import geometry as geo
 from .hands import CRUSH_N, WEIGHT_TOL, _holding_up, _lowered_empty, shatter
 from .moves import check_held, controller
-from .physics import FINGER_CLOSE, G
+from .physics import G
+from .physics_setup import FINGER_CLOSE
 from .rig import PhysFail
 
 

@@ -2,11 +2,12 @@
 
 :class:`Physics` owns one ``MjModel`` (built by :mod:`v2a_sim.sim.scene`, never
 edited there: the few run-time settings the controllers need are applied to
-the compiled model here, see :func:`tune`) and one ``MjData``.  Everything a
+the compiled model, see :func:`.physics_setup.tune`) and one ``MjData``.  Everything a
 physical verdict reads comes through these methods, so the verdicts can be
 audited in one place: object poses, which object geoms the arm touches, the
 finger pads' contacts and normal forces, the lid hinge angle, the button slide
-travel, the wrist force sensor, the liquid mass.
+travel, the wrist force sensor, the liquid mass.  The ids it reads by are resolved
+once (:func:`.physics_setup.resolve_ids`); the contact read-outs are in :mod:`.contacts`.
 """
 from __future__ import annotations
 
@@ -15,11 +16,12 @@ import math
 import mujoco
 import numpy as np
 
-from v2a_sim.sim import arm as arm_mod
 from v2a_sim.sim import scene as scene_mod
 from v2a_sim.sim import suction
 
 from . import vacuum
+from .contacts import Contacts
+from .physics_setup import FINGER_CLOSE, resolve_ids, tune
 
 G = 9.81
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
@@ -42,26 +44,13 @@ def advance(m, d, arm, prev) -> np.ndarray:
         mujoco.mj_step(m, d)
     d.ctrl[arm] = new
     return new
-FINGER_CLOSE = -0.015  # finger target that squeezes (past the joint's closed limit)
+
+
 _BADQPOS, _BADQVEL, _BADQACC = (int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                                 int(mujoco.mjtWarning.mjWARN_BADQACC))
 
 
-def tune(model) -> None:
-    """Run-time settings of the compiled model (the builder's file stays as it is).
-
-    (The suction pull is applied by :mod:`.vacuum`, whose seal test tolerates
-    the contact equilibrium at the cup's margin.)
-    """
-    model.opt.timestep = 0.002
-    model.opt.noslip_iterations = 0
-    # Finger targets may go 15 mm past closed, so the servo (kp 2000) can squeeze a thin wall
-    # up to the force limit instead of kp x (remaining gap) (7 N on a 7 mm bowl rim).
-    for name in arm_mod.FINGER_ACTUATORS:
-        model.actuator_ctrlrange[model.actuator(name).id, 0] = FINGER_CLOSE
-
-
-class Physics:
+class Physics(Contacts):
     """One twin in simulation: ids resolved once, read-outs by object index."""
 
     def __init__(self, twin):
@@ -76,61 +65,8 @@ class Physics:
         self.xpos_z = self.data.xpos[:, 2]
         self.ctrl_log = None  # a list to record each tick's controls (benchmarks replay them)
         self.n = len(twin.objects)
-        self._ids(m)
+        resolve_ids(self, m)
         self.reset()
-
-    # ------------------------------------------------------------ setup
-    def _ids(self, m) -> None:
-        jid = lambda n: m.joint(n).id  # noqa: E731
-        self.arm_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.JOINTS])
-        self.arm_dadr = np.array([m.jnt_dofadr[jid(n)] for n in arm_mod.JOINTS])
-        self.arm_act = np.array([m.actuator(n).id for n in arm_mod.ACTUATORS])
-        a0 = int(self.arm_act[0])  # a slice when the arm's actuators are consecutive (they are): cheaper
-        consecutive = np.array_equal(self.arm_act, np.arange(a0, a0 + len(self.arm_act)))
-        self._arm_ctrl = slice(a0, a0 + len(self.arm_act)) if consecutive else self.arm_act
-        self.finger_act = np.array([m.actuator(n).id for n in arm_mod.FINGER_ACTUATORS])
-        self.finger_qadr = np.array([m.jnt_qposadr[jid(n)] for n in arm_mod.FINGER_JOINTS])
-        self.suction_ext = m.actuator(arm_mod.SUCTION_EXTEND).id
-        self.suction_qadr = m.jnt_qposadr[jid(arm_mod.SUCTION_JOINT)]
-        self.tcp = m.site("tcp").id
-        self.suction_site = m.site("suction_site").id
-        self.finger_force0 = m.actuator_forcerange[self.finger_act].copy()
-        self.arm_gain0 = m.actuator_gainprm[self.arm_act, 0].copy()
-        self.arm_bias0 = m.actuator_biasprm[self.arm_act, :3].copy()
-        sid = m.sensor("wrist_force").id
-        self.force_adr = m.sensor_adr[sid]
-        arm_bodies = {m.body(n).id for n in arm_mod.ARM_BODIES}
-        self.arm_geom = np.isin(m.geom_bodyid, list(arm_bodies))
-        # each finger's geoms (pad and finger body): a grip holds wherever a finger touches
-        self.finger_geoms = ({m.geom("left_pad").id, m.geom("left_finger_collision").id},
-                             {m.geom("right_pad").id, m.geom("right_finger_collision").id})
-        self.cup_geom = m.geom("suction_cup_collision").id
-        self.body_of = [m.body(o.body).id for o in self.twin.objects]
-        # geom -> object index (-1 for arm, table, floor)
-        owner = np.full(m.ngeom, -1, dtype=np.int64)
-        for k, info in enumerate(self.twin.objects):
-            root = m.body(info.body).id
-            owner[np.isin(m.geom_bodyid, np.nonzero(m.body_rootid == root)[0])] = k
-        self.owner = owner
-        # (geom, geom) -> the object an arm geom touches through that pair, -1 for none: one lookup a tick
-        self.arm_pair = np.where(self.arm_geom[:, None], owner[None, :],
-                                 np.where(self.arm_geom[None, :], owner[:, None], -1)).astype(np.int16)
-        self._arm_pair_l = self.arm_pair.tolist()
-        self.finger_side = np.zeros(m.ngeom, dtype=np.int8)  # 1 left finger, 2 right finger, 0 other
-        for k, geoms in enumerate(self.finger_geoms):
-            self.finger_side[list(geoms)] = k + 1
-        self.ft_site = m.site("ft_site").id
-        self._finger_side_l, self._owner_l = self.finger_side.tolist(), owner.tolist()
-        self.free_qadr = [m.jnt_qposadr[jid(f"{o.body}_free")] for o in self.twin.objects]
-        self.free_dadr = [int(m.jnt_dofadr[jid(f"{o.body}_free")]) for o in self.twin.objects]
-        self.lid_qadr = [m.jnt_qposadr[jid(o.lid_hinge)] if o.lid_hinge else -1 for o in self.twin.objects]
-        self.button_qadr = [m.jnt_qposadr[jid(o.button_slide)] if o.button_slide else -1
-                            for o in self.twin.objects]
-        self.liquid_body = [m.body(o.liquid).id if o.liquid else -1 for o in self.twin.objects]
-        self._lq_body = [m.body(o.liquid).id for o in self.twin.objects if o.liquid]
-        self._lq_geom = [m.geom(o.liquid).id for o in self.twin.objects if o.liquid]
-        self.table_geom = m.geom("table_top_collision").id
-        self.height = [float(o.bbox[2]) for o in self.scene.objects]
 
     def reset(self) -> None:
         """Home keyframe; run-time model edits (finger force, liquid) undone."""
@@ -297,93 +233,6 @@ class Physics:
     def liquid_mass(self, i: int) -> float:
         b = self.liquid_body[i]
         return float(self.model.body_mass[b]) if b >= 0 else 0.0
-
-    # ------------------------------------------------------------ contacts
-    def contacts(self):
-        """(geom1, geom2) arrays of the active contacts."""
-        n = self.data.ncon
-        if n == 0:
-            e = np.zeros(0, dtype=np.int64)
-            return e, e
-        g = self.data.contact.geom[:n]
-        return g[:, 0], g[:, 1]
-
-    def arm_touches(self, data=None) -> set:
-        """Objects any arm geom is in contact with (one table lookup over the active contacts).
-
-        ``data``: another MjData of this model (a scratch copy for kinematic checks after
-        ``mj_fwdPosition``) instead of the simulation's.
-        """
-        d = self.data if data is None else data
-        n = d.ncon
-        if n == 0:
-            return set()
-        pair = self._arm_pair_l  # plain lists: cheaper than numpy on the few contacts right after mj_step
-        out = {pair[a][b] for a, b in d.contact.geom[:n].tolist()}
-        out.discard(-1)
-        return out
-
-    def object_touches(self, i: int) -> set:
-        """Other objects that object i's geoms touch (-2 for the table)."""
-        g1, g2 = self.contacts()
-        o1, o2 = self.owner[g1], self.owner[g2]
-        out = set(int(k) for k in np.concatenate([o2[o1 == i], o1[o2 == i]]) if k != i and k >= 0)
-        tab = ((o1 == i) & (g2 == self.table_geom)) | ((o2 == i) & (g1 == self.table_geom))
-        if tab.any():
-            out.add(-2)
-        return out
-
-    def pad_forces(self, i: int) -> tuple:
-        """Normal force (N) of each finger (pad and finger body) on object i (0 without contact)."""
-        n, out = self.data.ncon, [0.0, 0.0]
-        if n == 0:
-            return tuple(out)
-        side, owner, f6, m, d = self._finger_side_l, self._owner_l, self._f6, self.model, self.data
-        for c, (a, b) in enumerate(d.contact.geom[:n].tolist()):
-            k = (side[a] if owner[b] == i else 0) + (side[b] if owner[a] == i else 0)
-            if k:  # a finger geom against object i: only these need mj_contactForce
-                mujoco.mj_contactForce(m, d, c, f6)
-                out[k - 1] += abs(f6[0])
-        return tuple(out)
-
-    def press_forces(self, i: int) -> tuple:
-        """Net force (N) each finger presses object i with: the magnitude of the vector sum of its
-        contacts' forces (normal and friction, world axes).
-
-        :meth:`pad_forces` adds the contacts' normal magnitudes, which reads what a pad carries
-        when it meets one face; a pad that meets a convex-decomposed wall at two to four hull
-        pieces (their facets at 45-90 deg to the squeeze) reads up to 2.5 times the actuator's
-        force, though the finger can push the object no harder than its actuator and inertia."""
-        d, m = self.data, self.model
-        out = [np.zeros(3), np.zeros(3)]
-        side, owner, f6 = self._finger_side_l, self._owner_l, self._f6
-        for c, (a, b) in enumerate(d.contact.geom[:d.ncon].tolist()):
-            if owner[b] == i and side[a]:
-                k, sgn = side[a], 1.0  # contact frame's normal points from geom1 (the finger) to geom2
-            elif owner[a] == i and side[b]:
-                k, sgn = side[b], -1.0
-            else:
-                continue
-            mujoco.mj_contactForce(m, d, c, f6)
-            out[k - 1] += sgn * (d.contact.frame[c].reshape(3, 3).T @ f6[:3])
-        return tuple(float(np.linalg.norm(v)) for v in out)
-
-    def cup_touches(self, i: int) -> bool:
-        """The suction cup is within its sealing margin of object i."""
-        body, _ = vacuum.touching(self.model, self.data)
-        return body >= 0 and self.model.body_rootid[body] == self.model.body_rootid[self.body_of[i]]
-
-    def contact_forces(self, i: int) -> np.ndarray:
-        """Sum of (normal, tangential) contact forces between the arm and object i."""
-        n, tot = self.data.ncon, np.zeros(2)
-        if n == 0:
-            return tot
-        pair, f6, m, d = self._arm_pair_l, self._f6, self.model, self.data
-        for c, (a, b) in enumerate(d.contact.geom[:n].tolist()):
-            if pair[a][b] == i:
-                mujoco.mj_contactForce(m, d, c, f6)
-                tot += (abs(f6[0]), math.hypot(f6[1], f6[2]))
-        return tot
 
     # ------------------------------------------------------------ state
     def snapshot(self) -> np.ndarray:
