@@ -110,6 +110,13 @@ def _near(a, b) -> bool:
     return abs(a[0] - b[0]) < 1e-6 and abs(a[1] - b[1]) < 1e-6
 
 
+def _closer(w: World, s: State, a: int, b: int) -> bool:
+    """a nearer b by at least the catalogue's push gain: a push across the line between them
+    gains fractions of a millimetre in exact positions, which no physical push shows."""
+    return (math.dist(w.initial.pos[a], w.initial.pos[b]) - math.dist(s.pos[a], s.pos[b])
+            >= w.push_gain - 1e-9)
+
+
 def _slid(s: State, i: int) -> bool:
     return s.held != i and s.support[i] < 0 and ("pushed", i) in s.facts and ("lifted", i) not in s.facts
 
@@ -173,9 +180,7 @@ task(15, "pick_up_move_over", arity=2, ops=["grasp"])(
 task(16, "push_dir", params=["direction"], ops=["move_dir"], pushes=True)(
     (lambda w, s, t, p: _slid(s, t[0]) and _near(s.pos[t[0]], _shifted(w, t[0], p["direction"]))), _NEVER)
 task(17, "push_towards", arity=2, ops=["move_dir"], visit=(0,), pushes=True)(
-    (lambda w, s, t, p: _slid(s, t[0]) and s.pos[t[1]] == w.initial.pos[t[1]]
-     and math.dist(s.pos[t[0]], s.pos[t[1]]) < math.dist(w.initial.pos[t[0]], w.initial.pos[t[1]]) - 1e-6),
-    _NEVER)
+    (lambda w, s, t, p: _slid(s, t[0]) and s.pos[t[1]] == w.initial.pos[t[1]] and _closer(w, s, *t)), _NEVER)
 task(18, "stack", arity=2, ops=["grasp", "release"])(
     (lambda w, s, t, p: ("on_top", t[0], t[1]) in s.facts and s.held != t[0]),
     (lambda w, t, p: _LIFT(w, t, p) or (None if w.aff[t[0]].stackable else f"object {t[0]} is not stackable")

@@ -42,6 +42,7 @@ class World:
         self.radius = tuple(math.hypot(e[0], e[1]) / 2.0 for e in self.ext)
         self.clearance = k["gripper_clearance_m"]
         self.step = k["push_step_m"]
+        self.push_gain = k["push_gain_m"]
         self.opening = k["gripper_max_opening_m"]
         self.grasp_width = k["gripper_grasp_width_m"]
         self.fit_margin = k["fit_margin"]

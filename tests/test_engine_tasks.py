@@ -132,3 +132,24 @@ def test_planner_is_deterministic():
     a = [task_case(n, 3)[3] for n in ORDERED]
     planner_cache_free = [task_case(n, 3)[3] for n in ORDERED]
     assert a == planner_cache_free
+
+
+def test_push_towards_needs_the_catalogue_gain():
+    """A push across the line to OBJ2 gains 3 mm in exact positions: not closer; a push
+    along it is.  (The twin could never show the 3 mm; 14 of 18 such val plans failed there.)"""
+    from conftest import make_world, obj
+    w = make_world(obj("soda_can", 0.45, 0.0), obj("bowl1", 0.51, 0.30))
+    t = tasks.get("push_towards")
+    for plan, want in (("move::0 move::down move::front", False), ("move::0 move::down move::right", True)):
+        v = checker.check(w, plan.split())
+        assert v.error is None, v.message
+        assert t.done(w, v.state, (0, 1), {}) is want, plan
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_planned_push_towards_gains_at_least_the_catalogue_gain(seed):
+    import math
+    w, tg, params, plan = task_case("push_towards", seed)
+    s = checker.check(w, plan).state
+    before, after = (math.dist(st.pos[0], st.pos[1]) for st in (w.initial, s))
+    assert before - after >= w.push_gain - 1e-9 and w.push_gain > 0

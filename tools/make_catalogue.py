@@ -86,6 +86,7 @@ CONSTANTS = {
     "gripper_grasp_width_m": 0.075,
     "squeeze_min_height_m": 0.015,
     "push_step_m": 0.10,
+    "push_gain_m": 0.02,
     "fit_margin": 1.0,
     "workspace_x_m": [0.20, 0.75],
     "workspace_y_m": [-0.40, 0.40],
@@ -146,7 +147,7 @@ def main(pack: Path) -> None:
                     mesh="procedural")
         instances[key] = base
     doc = {
-        "version": 2,
+        "version": 3,
         "about": "V2A-Sim object catalogue: the one source of every affordance. "
                  "Regenerate with tools/make_catalogue.py; rules explained in docs/engine.md.",
         "constants": CONSTANTS,
