@@ -147,6 +147,8 @@ def test_cli_compare_on_a_tiny_split(tmp_path):
     rep = json.loads((tmp_path / "rep.json").read_text())
     assert set(rep["confusion_gt"]) == {"sym_ok_phys_ok", "sym_ok_phys_fail", "sym_fail_phys_ok", "sym_fail_phys_fail"}
     assert (tmp_path / "rep.md").read_text().startswith("# Symbolic vs physical")
+    by = rep["corrupt_by_symbolic_error"]  # every corrupted rollout counted once, by the engine's verdict
+    assert sum(v["n"] for v in by.values()) == rep["corrupt"] and all(0 <= v["agreement"] <= 1 for v in by.values())
     bad = _v2a("compare", "--data", str(tmp_path / "data"), "--split", "nope", "--quiet")
     assert bad.returncode == 2
 

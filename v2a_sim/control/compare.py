@@ -120,6 +120,18 @@ def _rate(rows) -> float | None:
     return round(sum(bool(r["agree"]) for r in rows) / len(rows), 4) if rows else None
 
 
+def by_symbolic_error(rows) -> dict:
+    """Corrupted rollouts by the engine's verdict (its error code, or "success"): how many and how
+    often the physics agrees; a deleted avoid (``not_avoided``) is the one a hand that touched
+    nothing cannot confirm."""
+    groups = defaultdict(list)
+    for r in rows:
+        sym = r["symbolic"] or {}
+        groups["success" if sym.get("success") else (sym.get("error") or "none")].append(r)
+    return {k: {"n": len(v), "agreement": _rate(v)}
+            for k, v in sorted(groups.items(), key=lambda kv: (-len(kv[1]), kv[0]))}
+
+
 def report(results, skipped: int) -> dict:
     gt = [r for r in results if r["kind"] == "gt"]
     co = [r for r in results if r["kind"] == "corrupt"]
@@ -136,6 +148,7 @@ def report(results, skipped: int) -> dict:
         "unsupported_gt": len(gt) - len(supported(gt)),
         "confusion_gt": _conf(gt), "confusion_corrupt": _conf(co),
         "physical_failures_gt": dict(errs.most_common()),
+        "corrupt_by_symbolic_error": by_symbolic_error(co),
         "per_task": {t: {"n": len(rs), "agreement": _rate(rs),
                          "gt_phys_success": sum(r["physical"]["success"] for r in rs if r["kind"] == "gt")}
                      for t, rs in sorted(per_task.items())},
@@ -163,7 +176,9 @@ def markdown(rep: dict, data, split: str) -> str:
               f"(simulated {rep['median_sim_s_gt']} s).", "",
               "Physical failures of ground-truth plans: " + ", ".join(f"{k} {v}" for k, v in
                                                                       rep["physical_failures_gt"].items()), "",
-              "| task | rollouts | agreement | gt physical successes |", "|---|---|---|---|"]
+              "| corrupted plans by the engine's verdict | rollouts | agreement |", "|---|---|---|"]
+    lines += [f"| {k} | {v['n']} | {v['agreement']} |" for k, v in rep.get("corrupt_by_symbolic_error", {}).items()]
+    lines += ["", "| task | rollouts | agreement | gt physical successes |", "|---|---|---|---|"]
     for t, v in rep["per_task"].items():
         lines.append(f"| {t} | {v['n']} | {v['agreement']} | {v['gt_phys_success']} |")
     lines += ["", "## Disagreements", "", "| id | kind | task | plan | symbolic | physical |", "|---|---|---|---|---|---|"]
