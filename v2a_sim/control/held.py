@@ -21,6 +21,7 @@ from .rig import PhysFail
 FLIP_HALF_S = {"attach": 0.8, "fingers": 1.5}  # s per half turn (over and back)
 FLIP_SAG = 0.01  # m: the half turn's kinematic check also 1 cm lower
 FLIP_TRIES = 16  # reachable flip poses tried for one whose path is clear of the other objects
+FLIP_JOINT_SPEED = 4.0  # rad/s: the peak of the half turn's fastest joint (travel's JOINT_SPEED is 6)
 
 
 @controller("shake")
@@ -90,7 +91,7 @@ def flip(rig, _=None) -> dict:
                 raise PhysFail("unreachable", f"the flip's pose at {math.degrees(tilt):.0f} deg is out of reach "
                                f"(residual {r.pos_err * 1000:.0f} mm)")
             qs.append(r.q)
-        for _ in rig.sweep(qs, FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], rig.allowed()):
+        for _ in rig.sweep(qs, _half_turn_s(rig, qs), rig.allowed()):
             least = min(least, ph.obj_up(i))
             if ph.obj_up(i) < 0.0:
                 spill(rig, i)
@@ -100,6 +101,18 @@ def flip(rig, _=None) -> dict:
         raise PhysFail("slip", f"object {i} turned only to up-axis {least:.2f}")
     rig.events.append(("flipped", i, over))
     return {"over": over, "least_up": round(least, 3)}
+
+
+def _half_turn_s(rig, qs) -> float:
+    """The half turn's duration: FLIP_HALF_S for the grip, longer where its fastest joint would
+    otherwise peak above FLIP_JOINT_SPEED (the smoothstep peaks at 1.5x its mean speed, as in
+    ``Rig.sweep_line``).  Where the wrist's IK chain swings a joint 3.7 rad in a half turn
+    (scissors sealed off-centre, val-0000432), 0.8 s asked 7 rad/s of it: the servos lagged, the
+    tcp swung 13 cm off its point, and the part was flung off the cup (at 0.9 s, 6 rad/s, too;
+    at 1.2 s it held).  The turning part hangs off the hand: the whole arm swinging under it
+    loads the grip far more than the wrist's turn."""
+    span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
+    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], 1.5 * span / FLIP_JOINT_SPEED)
 
 
 def _flip_axis(rig) -> str:
