@@ -86,12 +86,20 @@ def _fingers_floor(rig, j: int) -> float:
     return rim + (float(ph.tcp_pos()[2]) - low) + 0.003 if hit else -math.inf
 
 
+# m/s: a finger-held part's 1 cm guarded steps.  At SLOW (0.5 m/s: each step a 24 ms smoothstep,
+# peaking near 15 g) glass3 in a hard grip crept 0.5 mm along the pads per step, 2 cm over a 22 cm
+# descent into kettle1, and squirted out sideways from the pads' edge when they eased; at 0.25 m/s
+# 0.1-0.2 mm per step, and back when the hand stops
+STEP_MPS = 0.25
+
+
 def lower_held(rig, j: int) -> float:
     """Guarded descent with the held object: stop at the placement height or on contact."""
     ph = rig.ph
+    aim = None
     if j >= 0:
-        c = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
-        c = c + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])  # the held object's centre over c (a rim grip holds it off the tcp)
+        aim = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
+        c = aim + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])  # the held object's centre over c (a rim grip holds it off the tcp)
         rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
         from .lid_clear import clear_of_lid  # lid hook: the hand's long side along an open lid's hinge
         clear_of_lid(rig, j)
@@ -105,8 +113,11 @@ def lower_held(rig, j: int) -> float:
     n = max(1, int(math.ceil((p[2] - deep) / 0.01)))
     zs = [z for z in (p[2] + (deep - p[2]) * k / n for k in range(1, n + 1)) if z > goal + 1e-9] + [goal]
     hits, prev, caught = 0, f0, False
+    into = aim is not None and goes_into(ph, rig.held, j)
+    speed = STEP_MPS if rig.grip in ("soft", "hard") else SLOW
     for z in zs:
-        rig.go([p[0], p[1], z], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
+        xy = _follow(rig, aim, p) if into else p[:2]
+        rig.go([xy[0], xy[1], z], speed=speed, allowed=rig.allowed(j), settle=2, tol=None)
         f = _fz(rig, 2)
         # a support shows as a jump from one 1 cm step to the next; the slow drift of the reading
         # while the arm moves (up to 3 N over 5 cm) is not contact
@@ -125,6 +136,22 @@ def lower_held(rig, j: int) -> float:
     from .moves import check_held  # moves imports this module
     check_held(rig, "lowering")
     return float(ph.obj_pos(rig.held)[2])
+
+
+FOLLOW_MAX = 0.015  # m: how far the hand may follow the held part's drift off the point it was aimed at
+
+
+def _follow(rig, aim, p) -> np.ndarray:
+    """The hand's xy for the next step of a descent into an opening: the held part's centre kept
+    over the cavity's.  A part creeps along the pads in the descent's 1 cm steps (glass3 in a hard
+    grip 1.6 cm over 22 cm into kettle1, its bottom then caught on the wall; wine_glass2's 2.6 cm
+    foot, swinging, 4 mm off glass3's 2.8 cm opening), so each step re-aims it as the first did;
+    at most FOLLOW_MAX off where the descent began (a part dragged on a wall is not chased)."""
+    ph = rig.ph
+    xy = aim + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])
+    d = xy - p[:2]
+    n = float(np.linalg.norm(d))
+    return p[:2] + (d if n <= FOLLOW_MAX else d * FOLLOW_MAX / n)
 
 
 def _fz(rig, ticks: int) -> float:
