@@ -7,6 +7,8 @@ went wrong physically.  Preconditions are read from the simulated state
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from engine import catalogue
@@ -96,8 +98,25 @@ def travel(rig, xy, allowed) -> None:
     if rig.held >= 0 and rig.grip in ("soft", "hard"):  # a straight line at the hand's orientation (a joint-space move tilts the hand on the way)
         rig.sweep_line([xy[0], xy[1], z], speed, allowed, tol=0.008)
     else:
+        if rig.held >= 0:
+            rig.yaw = _reachable_travel_yaw(rig, [xy[0], xy[1], z])
         rig.go([xy[0], xy[1], z], speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
+
+
+def _reachable_travel_yaw(rig, pos) -> float:
+    """The hand's yaw for carrying a part to ``pos``: its own where IK reaches it pointing down,
+    else the nearest quarter turn that does (the move turns the hand on the way; the part turns
+    with it).  Carrying fork1 on the cup to x 0.64 at its grasp yaw needed a wrist beyond joint 7's
+    range (val-0000250); turned a quarter, the pose is in reach."""
+    from . import ik as ik_mod
+    if getattr(rig, "continuous", False):
+        return rig.yaw
+    for dyaw in (0.0, math.pi / 2, -math.pi / 2, math.pi):
+        mat = ik_mod.down_mat(rig.yaw + dyaw)
+        if any(rig.ik.solve(pos, mat, q).ok for q in (rig.q, ik_mod.REST)):  # as Rig.solve tries them
+            return rig.yaw + dyaw
+    return rig.yaw
 
 
 # ---------------------------------------------------------------- avoid / travel
