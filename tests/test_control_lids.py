@@ -130,9 +130,10 @@ BLOCKED_NEAR_END = {
 }
 
 
-# With procedural meshes the pitched pose that checks clear of the toaster still meets its top edge
-# (the hand's underside at the box's 11.2 cm top) while pressing: a known failure.
-PROCEDURAL_TOUCHES = {"pot1-beside-toaster"}
+# With procedural meshes the pitched pose that checks clear of the toaster met its top edge (the hand's
+# underside at the box's 11.2 cm top) while pressing the lever to 1.78 rad; since the lid's stop is at
+# 1.70 rad (pressed to 1.66) the shorter arc passes (an xfail that now passes: none is known).
+PROCEDURAL_TOUCHES: set = set()
 
 
 def _blocked_cases():

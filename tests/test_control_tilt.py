@@ -22,6 +22,8 @@ from v2a_sim.sim import meshes  # noqa: E402
 
 SCENES = json.load(open(os.path.join(os.path.dirname(__file__), "data", "tilt_scenes.json")))
 CASES = {  # scene, task, targets, plan, the lowering at the glass (its step index)
+    # since the lid's stop is 1.70 rad (was 1.85) the pot's open lid leans 2.6 cm less over glass3 and a
+    # pointing-down straddle is clear: the plan must still pass, the lean is no longer needed (LEVEL)
     "pot1-glass3": ("put_in", [1, 0], "move::0 avoid::1 move::down open move::up move::1 avoid::0 move::down "
                     "grasp::hard move::up move::0 release", 7),
     "kettle1-glass4": ("hide_in", [4, 2], "move::2 avoid::3 avoid::4 move::down open move::up move::4 avoid::2 "
@@ -30,6 +32,7 @@ CASES = {  # scene, task, targets, plan, the lowering at the glass (its step ind
     "pot1-mug1": ("hide_in", [1, 2], "move::2 avoid::1 move::down open move::up move::1 avoid::2 move::down "
                   "grasp::soft move::up move::2 move::down release close", 7),
 }
+LEVEL = {"pot1-glass3"}  # layouts whose lowering may be pointing down
 
 
 @pytest.mark.skipif(meshes.pack_dir() is None or os.environ.get("V2A_MESHES") == "procedural",
@@ -42,7 +45,8 @@ def test_leaning_grasp_beside_an_open_lid(name):
     assert v.success, (v, steps[-1])
     lowering = steps[k]
     assert lowering["token"] == "move::down", lowering
-    assert abs(lowering.get("tilt", 0.0)) >= min(tilt.TILTS) - 1e-9, lowering
+    if name not in LEVEL:
+        assert abs(lowering.get("tilt", 0.0)) >= min(tilt.TILTS) - 1e-9, lowering
 
 
 def test_knots_level_the_hand():

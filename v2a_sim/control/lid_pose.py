@@ -17,7 +17,7 @@ from v2a_sim.sim import objects as objects_mod
 from . import ik as ik_mod
 
 OPEN_RAD, CLOSED_RAD = 1.0, 0.15  # hinge angle past which a lid counts as open / closed
-OPEN_GOAL, CLOSE_GOAL = 1.78, 1.30  # push until the hinge reads this (the open stop is 1.85)
+OPEN_GOAL, CLOSE_GOAL = 1.66, 1.30  # push until the hinge reads this (the open stop is 1.70, sim.objects.LID_OPEN_RAD)
 ROD_HALF = 0.010  # half thickness of the closed fingers along the hand's x axis
 ROD_LONG = 0.017  # half length of the closed finger pair along the closing axis
 LEVER_OVERLAP = 0.010  # the fingertips reach this far past the lever tip, towards the hinge

@@ -10,7 +10,7 @@ and a tab on the free edge.
 - ``open``: the fingertips press the lever tip down round the hinge, in
   closed loop on the measured hinge angle (the commanded lever angle runs at
   most ``LAG`` ahead), past the vertical to ``OPEN_GOAL``; they hold it while
-  the lid settles on its stop (1.85 rad), lift off and return over the object.
+  the lid settles on its stop (1.70 rad), lift off and return over the object.
 - ``close``: the fingertips come down behind the leaning lid and push the
   tab's tip back over the vertical to ``CLOSE_GOAL``; the lid falls shut on its
   damped hinge.
