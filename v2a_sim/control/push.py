@@ -19,8 +19,13 @@ from . import ik as ik_mod
 from .moves import STEP, in_workspace
 from .push_pose import PUSH_GAP, Pose, _first_hit, _mat, _push_pose
 from .rig import PhysFail
+from .tipping import base_lever, slender
 
 SPEED_IN, SPEED_PUSH = 0.15, 0.08  # m/s: to just short of the face, then in contact
+SPEED_SLENDER, NARROW_FOOT = 0.03, 0.02  # m/s in contact with a slender part whose foot reaches less than 2 cm
+# ahead of its centre of mass (glass3 pushed on a free table at 4 yaws, 3 sizes, 4 ways: upright 29/48 at 8 cm/s,
+# 43 at 6, 47 at 3)
+STROKE_SLOW_M, TIME_RESERVE_S = 0.13, 0.4  # the slow stroke's length and the time kept for the settle after it
 CENTRE_GAIN, CENTRE_MAX = 0.5, 0.004  # per closed-loop step: that share of the hand's offset, at most 4 mm
 SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aimed)
 TIPPED_UP = 0.9  # the up axis' z below this (26 deg): fallen over, as fill's not_upright has it
@@ -76,7 +81,9 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
     e0 = float((start - c0) @ n)  # a stroke off the centre line keeps its offset
     rig.line([hand[0], hand[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
     ticks = max(1, int(round(SEG_S / ph.dt_tick)))
-    for k in range(40):
+    left = math.inf if rig.budget_end is None else rig.budget_end - ph.sim_time - TIME_RESERVE_S
+    speed = _stroke_speed(ph, i, u, left)
+    for k in range(40 if speed == SPEED_PUSH else max(1, int(min(left, 6.0) / SEG_S))):
         c = ph.obj_pos(i)[:2]
         if float((c - c0) @ u) >= STEP - 0.004 or float((hand - start) @ u) >= STROKE_MAX - 1e-9:
             break
@@ -84,9 +91,10 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         a = u * LOOK - n * float((c - c0) @ n)
         a /= np.linalg.norm(a)
         m = np.array([-a[1], a[0]])
-        e = float((hand - c) @ m) - e0  # the hand's face off the object's line along the aim
+        lead = _lead_offset(ph, a, m, ph.obj_pos(i)[2] + ph.height[i])
+        e = float((hand - c) @ m) + lead - e0  # the hand's leading point off the object's line along the aim
         hand = hand - m * max(-CENTRE_MAX, min(CENTRE_MAX, CENTRE_GAIN * e))
-        hand = hand + a * SPEED_PUSH * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
+        hand = hand + a * speed * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), STROKE_MAX) + n * float((hand - start) @ n)
         p, mat = _steer_pose(rig, hand, start, u, a, pose, allowed)
         hand = np.asarray(p[:2])
@@ -97,6 +105,40 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         _glide(rig, q, ticks, allowed)
     ph.set_arm_ctrl(rig.q)
     _check_blocked(ph, i, ride)
+
+
+def _stroke_speed(ph, i: int, u, left: float) -> float:
+    """SPEED_PUSH, or for a slender part on a narrow foot SPEED_SLENDER, faster where the primitive's
+    time left (s) would not hold the whole stroke at that speed."""
+    if not (slender(ph, i) and base_lever(ph, i, u) < NARROW_FOOT):
+        return SPEED_PUSH
+    return min(SPEED_PUSH, max(SPEED_SLENDER, STROKE_SLOW_M / max(left, 1e-3)))
+
+
+def _lead_offset(ph, a, m, ztop: float) -> float:
+    """Lateral offset (along m) from the tcp of the closed fingers' leading point along the aim a,
+    below the object's top: the middle of the leading edge of a hand square to the aim, the leading
+    corner of a slanted one (a glass pushed by a slanted face slides along it, away from that corner,
+    off the face's end, and fell over); 0 (the tcp) where the hand body, below the object's top, leads
+    (the body's face pushes there: a blender steered onto a finger corner turned 4.6 cm aside)."""
+    import mujoco
+    d, mdl, tcp = ph.data, ph.model, ph.tcp_pos()[:2]
+    gs = [g for g in np.nonzero(ph.finger_side)[0] if mdl.geom_contype[g] and mdl.geom_type[g] == 6]
+    p = np.concatenate([_box_corners(mdl, d, g) for g in gs])
+    low = p[p[:, 2] <= ztop]
+    p = (low if len(low) else p)[:, :2] - tcp
+    ahead = p @ a
+    body = _box_corners(mdl, d, mujoco.mj_name2id(mdl, mujoco.mjtObj.mjOBJ_GEOM, "hand_collision"))
+    body = body[body[:, 2] <= ztop][:, :2] - tcp
+    if len(body) and float(np.max(body @ a)) >= ahead.max() - 0.002:
+        return 0.0
+    lat = p[ahead >= ahead.max() - 0.002] @ m
+    return float((lat.min() + lat.max()) / 2.0)
+
+
+def _box_corners(mdl, d, g: int) -> np.ndarray:
+    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * mdl.geom_size[g]
+    return d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T
 
 
 def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
