@@ -31,7 +31,9 @@ SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aim
 TIPPED_UP = 0.9  # the up axis' z below this (26 deg): fallen over, as fill's not_upright has it
 LOOK = 0.04  # steer at the push line this far ahead of the object
 TURN_MAX = math.radians(15)  # the hand turns at most this much off its checked yaw while steering
-STROKE_MAX = PUSH_GAP + STEP + 0.05  # the hand goes at most this far past the start
+STROKE_MAX = PUSH_GAP + STEP + 0.05  # the hand goes at most this far past the start, or
+ENGAGED_M, STROKE_ON = 0.003, STEP + 0.03  # this far past where the object had first moved 3 mm (the fingers
+# passed over a pan's 15 cm handle and met its body where 1.5 cm of the stroke were left)
 
 
 def riders(ph, i: int) -> set:
@@ -72,8 +74,8 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
     ahead on the push line with its face turned square to that aim (a flat face pushes along its
     normal: a drifted object is steered back) and moved across onto the line through the object's
     centre along that aim (a wine glass drifting aside slid off the face's end while the hand
-    went on straight), until the object has gone one step or the hand its
-    whole stroke. The hand glides at a constant speed in contact (stop-and-go shoved light glasses
+    went on straight), the fingers' leading point on that line (``_lead_offset``), until the object
+    has gone one step or the hand its whole stroke (counted on from where the object first moved). The hand glides at a constant speed in contact (stop-and-go shoved light glasses
     over)."""
     ph = rig.ph
     n = np.array([-u[1], u[0]])
@@ -83,19 +85,24 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
     ticks = max(1, int(round(SEG_S / ph.dt_tick)))
     left = math.inf if rig.budget_end is None else rig.budget_end - ph.sim_time - TIME_RESERVE_S
     speed = _stroke_speed(ph, i, u, left)
+    pts = geo.body_points(ph, i)
+    limit = STROKE_MAX
+    reach = float(np.max(np.linalg.norm(pts[:, :2] - c0, axis=1))) if len(pts) else 0.05
     for k in range(40 if speed == SPEED_PUSH else max(1, int(min(left, 6.0) / SEG_S))):
         c = ph.obj_pos(i)[:2]
-        if float((c - c0) @ u) >= STEP - 0.004 or float((hand - start) @ u) >= STROKE_MAX - 1e-9:
+        if limit == STROKE_MAX and float(np.linalg.norm(c - c0)) >= ENGAGED_M:
+            limit = max(STROKE_MAX, float((hand - start) @ u) + STROKE_ON)
+        if float((c - c0) @ u) >= STEP - 0.004 or float((hand - start) @ u) >= limit - 1e-9:
             break
         _check_blocked(ph, i, ride)
         a = u * LOOK - n * float((c - c0) @ n)
         a /= np.linalg.norm(a)
         m = np.array([-a[1], a[0]])
-        lead = _lead_offset(ph, a, m, ph.obj_pos(i)[2] + ph.height[i])
+        lead = _lead_offset(ph, a, m, c, ph.obj_pos(i)[2] + ph.height[i], reach)
         e = float((hand - c) @ m) + lead - e0  # the hand's leading point off the object's line along the aim
         hand = hand - m * max(-CENTRE_MAX, min(CENTRE_MAX, CENTRE_GAIN * e))
         hand = hand + a * speed * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
-        hand = start + u * min(float((hand - start) @ u), STROKE_MAX) + n * float((hand - start) @ n)
+        hand = start + u * min(float((hand - start) @ u), limit) + n * float((hand - start) @ n)
         p, mat = _steer_pose(rig, hand, start, u, a, pose, allowed)
         hand = np.asarray(p[:2])
         try:
@@ -115,21 +122,25 @@ def _stroke_speed(ph, i: int, u, left: float) -> float:
     return min(SPEED_PUSH, max(SPEED_SLENDER, STROKE_SLOW_M / max(left, 1e-3)))
 
 
-def _lead_offset(ph, a, m, ztop: float) -> float:
+def _lead_offset(ph, a, m, c, ztop: float, reach: float) -> float:
     """Lateral offset (along m) from the tcp of the closed fingers' leading point along the aim a,
-    below the object's top: the middle of the leading edge of a hand square to the aim, the leading
-    corner of a slanted one (a glass pushed by a slanted face slides along it, away from that corner,
-    off the face's end, and fell over); 0 (the tcp) where the hand body, below the object's top, leads
-    (the body's face pushes there: a blender steered onto a finger corner turned 4.6 cm aside)."""
+    below the object's top and within its reach of the line through its centre c: the middle of the
+    leading edge of a hand square to the aim, the leading corner of a slanted one (a glass pushed by
+    a slanted face slides along it, away from that corner, off the face's end, and fell over); 0 (the
+    tcp) where the hand body leads there (the body's face pushes: a blender steered onto a finger
+    corner turned 4.6 cm aside)."""
     import mujoco
     d, mdl, tcp = ph.data, ph.model, ph.tcp_pos()[:2]
+
+    def near(p):
+        p = p[p[:, 2] <= ztop][:, :2]
+        return p[np.abs((p - c) @ m) <= reach] - tcp
     gs = [g for g in np.nonzero(ph.finger_side)[0] if mdl.geom_contype[g] and mdl.geom_type[g] == 6]
-    p = np.concatenate([_box_corners(mdl, d, g) for g in gs])
-    low = p[p[:, 2] <= ztop]
-    p = (low if len(low) else p)[:, :2] - tcp
+    p = near(np.concatenate([_box_corners(mdl, d, g) for g in gs]))
+    if len(p) == 0:
+        return 0.0
     ahead = p @ a
-    body = _box_corners(mdl, d, mujoco.mj_name2id(mdl, mujoco.mjtObj.mjOBJ_GEOM, "hand_collision"))
-    body = body[body[:, 2] <= ztop][:, :2] - tcp
+    body = near(_box_corners(mdl, d, mujoco.mj_name2id(mdl, mujoco.mjtObj.mjOBJ_GEOM, "hand_collision")))
     if len(body) and float(np.max(body @ a)) >= ahead.max() - 0.002:
         return 0.0
     lat = p[ahead >= ahead.max() - 0.002] @ m
