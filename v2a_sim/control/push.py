@@ -169,7 +169,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     start = pose.start
     if abs(float((pose.drop - start) @ np.array([-u[1], u[0]]))) > 1e-6:  # from the side: in at push height (the checked way)
         rig.line([start[0], start[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
-    _stroke(rig, i, c0[:2], u, start, pose, allowed, ride)
+    _stroke(rig, i, c0[:2], u, start - u * pose.close, pose, allowed, ride)  # a close-in start: the stroke as from PUSH_GAP
     rig.tick(15, allowed)
     moved = ph.obj_pos(i)[:2] - c0[:2]
     along, side = float(moved @ u), float(abs(moved @ np.array([-u[1], u[0]])))

@@ -3,8 +3,10 @@
 Candidate approaches (behind the centre, coming down farther back, from the side, off the centre
 line, open round a trailing handle), finger yaws, heights and pitches are checked kinematically on a
 scratch copy of the state (``_first_hit``): the first whose whole path (across, down, in, the stroke)
-keeps every link off the other objects is the :class:`Pose`; when none is clear, the one that goes
-farthest before its first touch.
+keeps every link off the other objects is the :class:`Pose` (one clear by CHECK_MARGIN first: the
+servos' lag carries the hand a few mm off the checked path); when none is clear, the one that goes
+farthest before its first touch. The last fallback starts the stroke CLOSE_IN nearer the object (the
+hand body 1.5 cm farther from a tall neighbour behind it).
 """
 from __future__ import annotations
 
@@ -27,6 +29,9 @@ OPEN_HALF, FINGER_W, PROTRUDE_M = 0.035, 0.017, 0.02  # straddling a handle: fin
 # either side of the line, 17 mm wide; for a part sticking out at least 2 cm behind where they meet the body
 OFF_STEP = 0.01  # off-centre strokes: centred on the first contact point or this far to either side (of the 34 mm fingertips' 17 mm half width)
 MORE_YAWS, MORE_HEIGHTS = 6, 2  # the fallback approaches try the clearest yaws (and flips) and first heights
+CLOSE_IN = 0.015  # the last fallback: the ways in with the start this much nearer the object (the
+# fingertips 1.5 cm off its face: a neighbour 2-4 cm behind it met the hand body coming down 3 cm off it)
+CHECK_MARGIN = 0.005  # a clear path this far from the others first (the hand's tracking lag: a body 5 mm off a toaster met it)
 STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
 
 
@@ -39,6 +44,7 @@ class Pose(NamedTuple):
     clear: bool = True  # False: no candidate's path was clear; this one goes farthest before a touch
     start: np.ndarray | None = None  # where the stroke starts (behind the centre, or off it on the trailing face)
     fingers: float = 0.0  # half opening: 0 closed, else open round a handle the fingers straddle
+    close: float = 0.0  # the stroke starts this much nearer the object than PUSH_GAP (a close-in way)
 
 
 def _push_yaws(ph, i: int, start, u, ride) -> list:
@@ -64,11 +70,20 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
     return sorted(cands, key=lambda y: (-round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
 
 
-def _first_hit(rig, poses, fingers: float = 0.0) -> int:
+def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
     """Index of the first of ``poses`` ((tcp point, orientation, allowed)) at which the arm would
     touch an object outside that pose's allowed set (a kinematic check on a scratch copy of the
     state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
-    len(poses) when the path is clear, -1 when a pose is out of reach."""
+    len(poses) when the path is clear, -1 when a pose is out of reach.  ``margin``: near misses
+    closer than this count as touches (the arm's collision margins raised for the check only)."""
+    if margin > 0.0:
+        m, arm = rig.ph.model, rig.ph.arm_geom
+        keep = m.geom_margin[arm].copy()
+        m.geom_margin[arm] = np.maximum(keep, margin)
+        try:
+            return _first_hit(rig, poses, fingers)
+        finally:
+            m.geom_margin[arm] = keep
     import mujoco
     from .kinematics import _POSE_DATA
     ph = rig.ph
@@ -176,14 +191,23 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     heights = heights or [min(_heights(ph, i))]
     c = ph.obj_pos(i)[:2]
     main, more = _approaches(ph, i, c, start, u)
-    groups = [(main, yaws, heights, 0.0), (more, yaws[:2 * MORE_YAWS], heights[:MORE_HEIGHTS], 0.0)]
+    groups = [(main, yaws, heights, 0.0, 0.0), (more, yaws[:2 * MORE_YAWS], heights[:MORE_HEIGHTS], 0.0, 0.0),
+              (close_in(main, more, u), yaws, heights, 0.0, CLOSE_IN)]
     st = straddle(ph, i, c, u, min(heights))
     if st is not None:  # open round the handle first (fingers across the push)
         s0 = c - u * (st[1] + PUSH_GAP) + np.array([-u[1], u[0]]) * st[2]
         across = near(math.atan2(u[1], u[0]) + math.pi / 2)
-        groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0]))
-    best, best_k = None, -2
-    for group, ys, zs, fingers in groups:
+        groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0], 0.0))
+    return _search(rig, i, groups, u, p0, zt, allowed, zmax, tips, more)
+
+
+def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more) -> Pose:
+    """The first candidate of ``groups`` whose path is clear by CHECK_MARGIN, else the first clear
+    one, else the one going farthest before a touch (the fallback ways in, ``more`` and the
+    close-in group, also try the hand leaning forward)."""
+    ph, free = rig.ph, allowed - {i}
+    best, best_k, tight = None, -2, None
+    for group, ys, zs, fingers, close in groups:
         for z in zs:
             for s, drop, via in group:
                 stroke = [((*(s + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, STROKE_N)]
@@ -194,16 +218,30 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
                 path = over + fall + [((v[0], v[1], z), free) for v in via] + stroke
                 for y in ys:
                     tl = _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else [])
-                    if group is more:
+                    if group is more or close:
                         tl = tl + _lean_tilts(ph, i, y, u, z, zmax)
                     for tilt in tl:
                         mat = _mat(y, tilt)
-                        k = _first_hit(rig, [(p, mat, a) for p, a in path], fingers)
-                        if k == len(path):
-                            return Pose(y, z, tilt, drop, mat, True, s, fingers)
-                        if k > best_k:
-                            best, best_k = Pose(y, z, tilt, drop, mat, False, s, fingers), k
-    return best
+                        poses = [(p, mat, a) for p, a in path]
+                        k = _first_hit(rig, poses, fingers)
+                        if k == len(poses):
+                            pose = Pose(y, z, tilt, drop, mat, True, s, fingers, close)
+                            if _first_hit(rig, poses, fingers, CHECK_MARGIN) == k:
+                                return pose
+                            tight = tight or pose
+                        elif k > best_k:
+                            best, best_k = Pose(y, z, tilt, drop, mat, False, s, fingers, close), k
+    return tight or best
+
+
+def close_in(main, more, u) -> list:
+    """The ways in of ``main`` (coming down at the start) and ``more`` with the start CLOSE_IN
+    nearer the object along u; a way that came down at the start comes down at the new one."""
+    out = []
+    for s, d, v in main[:1] + more:
+        s2 = s + u * CLOSE_IN
+        out.append((s2, s2 if np.allclose(d, s) else d, v))
+    return out
 
 
 def _mat(yaw: float, tilt: float) -> np.ndarray:

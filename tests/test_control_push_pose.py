@@ -1,0 +1,53 @@
+"""The push's pose search (v2a_sim/control/push_pose.py) beside close neighbours.
+
+Two scenes of the paper dataset's val split (records copied here) whose ground-truth pushes the hand
+could not make clear of an avoided neighbour: a plate pushed front with a toaster 2.9 cm behind it
+(the descending hand body met the toaster 3 cm behind the plate's rim) and a pan pushed behind beside
+a larger pan (the hand met its lid and lever). The close-in ways in (the start 1.5 cm nearer) make
+them; the kinematic check's margin is raised for the check only.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from v2a_sim.sim import meshes
+
+pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None, reason="needs the SHOP-VRB pack's meshes")
+
+SCENES = {405: [{"file": "toaster1", "name": "toaster", "category": "toaster", "shape": "cuboid", "size": "large", "material": "metal", "colour": "metallic", "3d_coords": [0.3075, -0.1623, 0.0], "orientation": [0.695903, 0.0, 0.0, 0.718135], "bbox": [0.19746, 0.10884, 0.1122], "scale_factor": 0.6, "weight_gt": 3800, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False}, {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized", "material": "ceramic", "colour": "white", "3d_coords": [0.4758, -0.1244, 0.0], "orientation": [-0.114399, 0.0, 0.0, 0.993435], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6, "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False}, {"file": "toaster1", "name": "toaster", "category": "toaster", "shape": "cuboid", "size": "large", "material": "metal", "colour": "metallic", "3d_coords": [0.4319, 0.1089, 0.0], "orientation": [-0.844007, 0.0, 0.0, 0.536332], "bbox": [0.19746, 0.10884, 0.1122], "scale_factor": 0.6, "weight_gt": 3800, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False}, {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.6081, 0.0536, 0.0], "orientation": [0.901597, 0.0, 0.0, 0.432578], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}], 46: [{"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized", "material": "metal", "colour": "metallic", "3d_coords": [0.3815, -0.1321, 0.0], "orientation": [0.43182, 0.0, 0.0, 0.90196], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}, {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large", "material": "metal", "colour": "metallic", "3d_coords": [0.5486, -0.2185, 0.0], "orientation": [-0.392542, 0.0, 0.0, 0.919734], "bbox": [0.20418, 0.16488, 0.11076], "scale_factor": 0.6, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}, {"file": "fork1", "name": "fork", "category": "fork", "shape": "long and thin shaped", "size": "small", "material": "metal", "colour": "metallic", "3d_coords": [0.4505, 0.1688, 0.0], "orientation": [0.970177, 0.0, 0.0, 0.242398], "bbox": [0.01716, 0.156, 0.00744], "scale_factor": 0.6, "weight_gt": 70, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": True}]}
+
+CASES = [("plate_front_of_toaster", 405, [1, 3], "push_towards", "move::1 avoid::0 move::down avoid::0 move::front"),
+         ("pan_behind_beside_a_pan", 46, [0], "push_dir", "move::0 avoid::1 move::down avoid::1 move::behind")]
+
+
+@pack_meshes
+@pytest.mark.slow
+@pytest.mark.parametrize("name,scene,targets,task,plan", CASES, ids=[c[0] for c in CASES])
+def test_push_clear_of_a_close_neighbour(name, scene, targets, task, plan):
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    ph = new({"objects": SCENES[scene]})
+    params = {"direction": plan.split("::")[-1]} if task == "push_dir" else {}
+    out = rollout(ph, task, targets, params, plan)
+    step = out["steps"][-1]
+    assert step["ok"], (step, out["physical"])  # the push step itself: no touch, no block
+    assert 0.06 <= step["moved_m"][0] <= 0.14 and step["moved_m"][1] < 0.04, step
+
+
+def test_check_margin_counts_near_misses_and_is_restored():
+    """A near miss counts as a touch with a margin and not without one, and the model's collision
+    margins are what they were after the check (they are the simulation's too)."""
+    from v2a_sim.control import push_pose
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rig import Rig
+    ph = new({"objects": SCENES[405]})
+    rig = Rig(ph)
+    before = ph.model.geom_margin.copy()
+    p = ph.obj_pos(0)
+    mat = push_pose._mat(0.0, 0.0)
+    near = [((p[0], p[1], 0.13), mat, frozenset())]  # the fingertips about a centimetre over the 11.2 cm toaster
+    assert push_pose._first_hit(rig, near) == 1
+    assert push_pose._first_hit(rig, near, margin=0.06) == 0
+    assert np.array_equal(ph.model.geom_margin, before)
+    assert push_pose._first_hit(rig, [((p[0], p[1], 0.10), mat, frozenset())]) == 0  # on it
