@@ -31,6 +31,9 @@ OFF_STEP = 0.01  # off-centre strokes: centred on the first contact point or thi
 MORE_YAWS, MORE_HEIGHTS = 6, 2  # the fallback approaches try the clearest yaws (and flips) and first heights
 CLOSE_IN = 0.015  # the last fallback: the ways in with the start this much nearer the object (the
 # fingertips 1.5 cm off its face: a neighbour 2-4 cm behind it met the hand body coming down 3 cm off it)
+OFF_FAR = (0.02, -0.02, 0.03, -0.03)  # when no way is clear, close-in strokes this far off the centre line
+# (a toaster 1.8 cm behind the centre of a turned toaster's trailing face left 8 cm 4 cm off it; the
+# stroke keeps its offset; the push's own bounds, along and aside, judge a push that turns the object)
 CHECK_MARGIN = 0.005  # a clear path this far from the others first (the hand's tracking lag: a body 5 mm off a toaster met it)
 STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
 
@@ -198,7 +201,13 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
         s0 = c - u * (st[1] + PUSH_GAP) + np.array([-u[1], u[0]]) * st[2]
         across = near(math.atan2(u[1], u[0]) + math.pi / 2)
         groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0], 0.0))
-    return _search(rig, i, groups, u, p0, zt, allowed, zmax, tips, more)
+    pose = _search(rig, i, groups, u, p0, zt, allowed, zmax, tips, more)
+    if pose.clear:
+        return pose
+    n, s0 = np.array([-u[1], u[0]]), start + u * CLOSE_IN
+    far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
+    last = _search(rig, i, [(far, yaws, heights, 0.0, CLOSE_IN)], u, p0, zt, allowed, zmax, tips, more)
+    return last if last.clear else pose
 
 
 def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more) -> Pose:
