@@ -59,11 +59,12 @@ _TIPS_LOW = pytest.mark.xfail(strict=True, reason="the plastic one (mu 0.5) stil
 @pytest.mark.slow
 @pytest.mark.parametrize("seed,d", [(s, d) for s in (1, 2) for d in ("left", "front", "behind")]
                          + [pytest.param(s, "right", marks=_TIPS) for s in (1, 2)]
-                         + [pytest.param(0, d, marks=_TIPS_LOW) for d in ("left", "behind")])
+                         + [pytest.param(0, "left", marks=_TIPS_LOW), (0, "behind")])
 def test_push_a_glass_on_a_narrow_foot(seed, d):
     """glass3 flares out from a foot half as wide as its rim (seeds 1, 2: the 5.3 and 7.1 cm glass
     ones; 0: the 5.3 cm plastic one): a push slides it upright (before the foot lever, 7 of 8
-    free-table pushes of the template glass3 tipped it). The known failures are strict xfails."""
+    free-table pushes of the template glass3 tipped it). The known failures are strict xfails (the plastic
+    one pushed behind tipped until light plastic parts got their material's give, sim.materials.M_REF_KG)."""
     from v2a_sim.control.physics import new
     from v2a_sim.control.rollout import rollout
     ph = new(_scene("glass3", 0.3, seed=seed))
