@@ -31,3 +31,28 @@ def test_roughness_inside_an_open_container_reads_its_friction(inst, x, y, yaw):
     assert r["physical"]["success"], r["physical"]
     got = [s["roughness"] for s in r["steps"] if "roughness" in s]
     assert got and 0.0 <= got[0] < 2.0
+
+
+def _material_scene(inst: str, material: str) -> dict:
+    import random
+    from engine import catalogue
+    from v2a_sim.sim.sampler import variant_object
+    v = next(v for v in catalogue.load().instances[inst]["variants"] if v["material"] == material)
+    o = variant_object(random.Random(0), inst)
+    ext = catalogue.load().instances[inst]["extents"]
+    o.update(material=material, colour="red" if v["colour"] == "palette" else v["colour"], scale_factor=0.6,
+             bbox=[round(e * 0.6, 5) for e in ext], **{"3d_coords": [0.5, 0.0, 0.0], "orientation": [1, 0, 0, 0]})
+    return {"objects": [o]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("inst,soft,hard", [("glass3", "plastic", "glass"), ("thermos2", "plastic", "metal")])
+def test_stiffness_reads_the_stiffer_material_higher(inst, soft, hard):
+    """The same part in two materials: the squeeze's slope is positive and the stiffer material's is
+    higher (a two-sample slope read noise of either sign, -9e4 to 8e3 N/mm)."""
+    got = []
+    for material in (soft, hard):
+        r = _run(_material_scene(inst, material), "measure_stiffness", [0])
+        assert r["physical"]["success"], r["physical"]
+        got.append(next(s["stiffness"] for s in r["steps"] if "stiffness" in s))
+    assert 0 < got[0] < got[1], got

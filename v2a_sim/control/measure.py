@@ -43,23 +43,35 @@ def weight(rig) -> dict:
     return {"grams": round(est * 1000, 1), "true_grams": round(true * 1000, 1)}
 
 
+SQUEEZE_N = (3.0, 5.0, 7.0, 9.0, 11.0, 13.0)  # the squeeze's force steps (N per finger, under CRUSH_N)
+SQUEEZE_TICKS, SQUEEZE_READ = 12, 6  # ticks to settle at each step, then ticks averaged
+
+
 def stiffness(rig) -> dict:
+    """Fingers close on the object in force steps; the least-squares slope of the mean pad force
+    against the opening over the settled steps (N per mm of closing).  A single pair of samples
+    taken while the fingers were still closing read noise of either sign (-9e4 to 8e3 N/mm)."""
     i = _lowered_empty(rig)
     ph = rig.ph
-    ph.set_fingers(FINGER_CLOSE, 12.0)
     xs, fs = [], []
-    for _ in range(50):
-        rig.tick(1, rig.allowed(i))
-        pf = ph.pad_forces(i)
-        if pf[0] > 0.2 and pf[1] > 0.2:
-            xs.append(ph.finger_opening())
-            fs.append(pf[0] + pf[1])
+    for f in SQUEEZE_N:
+        ph.set_fingers(FINGER_CLOSE, f)
+        rig.tick(SQUEEZE_TICKS, rig.allowed(i))
+        x, pf = [], []
+        for _ in range(SQUEEZE_READ):
+            rig.tick(1, rig.allowed(i))
+            x.append(ph.finger_opening())
+            pf.append(ph.pad_forces(i))
+        pf = np.asarray(pf)
+        if pf.min() > 0.2:
+            xs.append(float(np.mean(x)))
+            fs.append(float(pf.sum(axis=1).mean()) / 2.0)
     ph.set_fingers(0.04)
     rig.tick(15, rig.allowed(i))
     if len(xs) < 3:
         raise PhysFail("not_squeezable", f"the fingers found no two sides of object {i} to squeeze")
-    k = (fs[-1] - fs[0]) / max((xs[0] - xs[-1]) * 1000.0, 1e-3) / 2.0  # N/mm (1 um travel floor)
-    return _record(rig, "stiffness", i, round(float(k), 3), "n_per_mm")
+    slope = np.polyfit(np.asarray(xs) * 1000.0, np.asarray(fs), 1)[0]  # N per mm of opening
+    return _record(rig, "stiffness", i, round(float(-slope), 3), "n_per_mm")
 
 
 def _record(rig, prop, i, value, unit) -> dict:
