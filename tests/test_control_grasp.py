@@ -11,7 +11,7 @@ mujoco = pytest.importorskip("mujoco")
 
 from v2a_sim.control.physics import new  # noqa: E402
 from v2a_sim.control.rollout import rollout  # noqa: E402
-from v2a_sim.sim import meshes, objects  # noqa: E402
+from v2a_sim.sim import meshes, objects, surface  # noqa: E402
 from v2a_sim.sim.sampler import variant_object  # noqa: E402
 
 SCALE = {"large": 0.6, "small": 0.45}
@@ -42,10 +42,10 @@ def test_stand_mixer_button_is_on_its_top_surface():
     ph = new(rec)
     o = ph.scene.objects[0]
     ms = meshes.for_object(o)
-    spot = objects.button_pos(o, ms)
+    spot = surface.button_pos(o, ms)
     assert spot != [0.0, 0.38 * o.bbox[1], 0.3 * o.bbox[2]]
     ring = [(spot[0] + 0.02 * math.cos(a), spot[1] + 0.02 * math.sin(a)) for a in np.linspace(0, 6, 8)]
-    assert objects.top_heights(ms.hulls, [spot[:2], *ring]).max() <= spot[2] + 0.005
+    assert surface.top_heights(ms.hulls, [spot[:2], *ring]).max() <= spot[2] + 0.005
 
 
 @needs_pack
@@ -69,13 +69,13 @@ def test_turn_on_a_procedural_blender(key, yaw, monkeypatch):
     assert float(np.hypot(*(c - ph.obj_pos(0)[:2]))) > 0.02  # off centre, towards -y
     r = rollout(ph, "turn_on", [0], {}, "move::0 move::down press_button")
     assert r["physical"]["success"], r["physical"]
-    assert objects.button_pos(o)[1] - objects.cavity_offset(o)[1] > 0.05
+    assert surface.button_pos(o)[1] - objects.cavity_offset(o)[1] > 0.05
 
 
 def test_top_heights_of_a_box():
     from v2a_sim.sim import procedural
     v, f = procedural.box(-0.05, 0.05, -0.02, 0.02, 0.0, 0.1)
-    hz = objects.top_heights([meshes.Part(v, f)], [(0, 0), (0.049, 0.019), (0.06, 0), (0, 0.03)])
+    hz = surface.top_heights([meshes.Part(v, f)], [(0, 0), (0.049, 0.019), (0.06, 0), (0, 0.03)])
     assert np.allclose(hz, [0.1, 0.1, -1, -1])
 
 

@@ -122,7 +122,7 @@ def _wine_glass(ex, ey, ez):
 
 def blender_jar(ex, ey) -> tuple:
     """(centre y, outer radius) of the procedural blender's jar: at the base's -y end, so the button
-    at its +y end (objects.button_pos) has room for a fingertip beside the jar (centred, the jar
+    at its +y end (surface.button_pos) has room for a fingertip beside the jar (centred, the jar
     stood 2.1 cm from the button and the 5 cm thick hand met it on every press)."""
     r = 0.45 * min(ex, ey)
     return -max(ey / 2 - r, 0.0), r
