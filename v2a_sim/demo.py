@@ -53,8 +53,15 @@ def pick_example(data: Path) -> tuple:
     raise SystemExit("demo: the test split has no valid instruction to show")
 
 
+def data_dir(out: Path) -> Path:
+    """The demo's dataset folder, named by catalogue version: a dataset an earlier demo made with
+    another catalogue is left as it is (``v2a generate`` refuses to resume it) and a new one made."""
+    from engine import catalogue
+    return out / f"data_v{catalogue.load().version}"
+
+
 def run(out: Path) -> None:
-    data = out / "data"
+    data = data_dir(out)
     step("1. Generate a small dataset (resumes if already there)",
          "generate", "--out", str(data), "--preset", "small", "--seed", "0")
     step("2. Dataset statistics (PNG histogram beside the data)", "stats", "--data", str(data),
