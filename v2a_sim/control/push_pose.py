@@ -68,9 +68,22 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
                 best = min(best, geo.footprint_gap_point(ph, k, p + t * v) - 0.025)
         return best
     cands = [across + k * math.pi / 12 for k in range(-5, 7)]
+    cone = _cone(ph, i)
     if not others:
         return sorted(cands, key=lambda y: abs(y - across))
-    return sorted(cands, key=lambda y: (-round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
+    return sorted(cands, key=lambda y: (_slant(y, across) > cone, -round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
+
+
+def _cone(ph, i: int) -> float:
+    """The friction cone's half angle of the fingers on object i (its geoms' friction rules the
+    pair): a flat face slanted more than this off square to the push lets the object slide along it."""
+    return math.atan(max(float(ph.scene.objects[i].aff.roughness), 0.05)) + 1e-6
+
+
+def _slant(yaw: float, across: float) -> float:
+    """How far the fingers at ``yaw`` are off square to the push (across it or along it)."""
+    d = abs((yaw - across + math.pi / 2) % math.pi - math.pi / 2)
+    return min(d, math.pi / 2 - d)
 
 
 def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
@@ -201,11 +214,16 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
         s0 = c - u * (st[1] + PUSH_GAP) + np.array([-u[1], u[0]]) * st[2]
         across = near(math.atan2(u[1], u[0]) + math.pi / 2)
         groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0], 0.0))
+    n, s0 = np.array([-u[1], u[0]]), start + u * CLOSE_IN
+    far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
+    across, cone = math.atan2(u[1], u[0]) + math.pi / 2, _cone(ph, i)
+    square = [(g, [y for y in ys if _slant(y, across) <= cone], zs, f, cl) for g, ys, zs, f, cl in groups if not cl]
+    pose = _search(rig, i, square, u, p0, zt, allowed, zmax, tips, more)  # square within the friction cone first
+    if pose is not None and pose.clear:
+        return pose
     pose = _search(rig, i, groups, u, p0, zt, allowed, zmax, tips, more)
     if pose.clear:
         return pose
-    n, s0 = np.array([-u[1], u[0]]), start + u * CLOSE_IN
-    far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
     last = _search(rig, i, [(far, yaws, heights, 0.0, CLOSE_IN)], u, p0, zt, allowed, zmax, tips, more)
     return last if last.clear else pose
 
