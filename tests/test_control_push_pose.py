@@ -51,3 +51,38 @@ def test_check_margin_counts_near_misses_and_is_restored():
     assert push_pose._first_hit(rig, near, margin=0.06) == 0
     assert np.array_equal(ph.model.geom_margin, before)
     assert push_pose._first_hit(rig, [((p[0], p[1], 0.10), mat, frozenset())]) == 0  # on it
+
+
+# val scenes where the clearest yaw was 45 degrees off square to the push, outside the friction cone
+# (atan mu, 19 deg for metal): pot1 slid 4.4 cm aside along the slanted fingers pushed behind, kettle1
+# 4.0 cm pushed left; a yaw within the cone is tried first through every centred and side way in.
+CONE_SCENES = {76: [{'file': 'spoon1', 'name': 'spoon', 'category': 'spoon', 'shape': 'long and thin shaped', 'size': 'small', 'material': 'metal', 'colour': 'metallic', '3d_coords': [0.5159, -0.1057, 0.0], 'orientation': [-0.016672, 0.0, 0.0, 0.999861], 'bbox': [0.02502, 0.14838, 0.01242], 'scale_factor': 0.6, 'weight_gt': 90, 'weight': 'light', 'movability': 'portable', 'stackable': False, 'stack_base': False, 'pickupable': True}, {'file': 'pot1', 'name': 'pot', 'category': 'pot', 'shape': 'cylindrical', 'size': 'large', 'material': 'metal', 'colour': 'metallic', '3d_coords': [0.5656, 0.1575, 0.0], 'orientation': [0.957049, 0.0, 0.0, 0.289925], 'bbox': [0.20418, 0.16488, 0.11076], 'scale_factor': 0.6, 'weight_gt': 1100, 'weight': 'heavy', 'movability': 'portable', 'stackable': False, 'stack_base': False, 'pickupable': False}, {'file': 'spoon1', 'name': 'spoon', 'category': 'spoon', 'shape': 'long and thin shaped', 'size': 'small', 'material': 'metal', 'colour': 'metallic', '3d_coords': [0.5776, -0.0158, 0.0], 'orientation': [-0.988156, 0.0, 0.0, 0.15345], 'bbox': [0.02502, 0.14838, 0.01242], 'scale_factor': 0.6, 'weight_gt': 90, 'weight': 'light', 'movability': 'portable', 'stackable': False, 'stack_base': False, 'pickupable': True}], 111: [{'file': 'kettle1', 'name': 'kettle', 'category': 'kettle', 'shape': 'irregularly shaped', 'size': 'large', 'material': 'metal', 'colour': 'brown', '3d_coords': [0.365, -0.1068, 0.0], 'orientation': [-0.796832, 0.0, 0.0, 0.604201], 'bbox': [0.14844, 0.13248, 0.15306], 'scale_factor': 0.6, 'weight_gt': 2400, 'weight': 'heavy', 'movability': 'movable', 'stackable': False, 'stack_base': False, 'pickupable': False}, {'file': 'pan1', 'name': 'pan', 'category': 'pan', 'shape': 'irregularly shaped', 'size': 'large', 'material': 'metal', 'colour': 'black', '3d_coords': [0.5049, 0.1678, 0.0], 'orientation': [-0.141266, 0.0, 0.0, 0.989972], 'bbox': [0.30738, 0.16806, 0.03192], 'scale_factor': 0.6, 'weight_gt': 2900, 'weight': 'heavy', 'movability': 'portable', 'stackable': False, 'stack_base': True, 'pickupable': False}, {'file': 'kettle1', 'name': 'kettle', 'category': 'kettle', 'shape': 'irregularly shaped', 'size': 'large', 'material': 'metal', 'colour': 'purple', '3d_coords': [0.5867, -0.0779, 0.0], 'orientation': [-0.517657, 0.0, 0.0, 0.855588], 'bbox': [0.14844, 0.13248, 0.15306], 'scale_factor': 0.6, 'weight_gt': 2400, 'weight': 'heavy', 'movability': 'movable', 'stackable': False, 'stack_base': False, 'pickupable': False}]}
+CONE_CASES = [("pot_behind", 76, [1], "move::1 avoid::2 move::down avoid::2 move::behind"),
+              ("kettle_left", 111, [2], "move::2 move::down move::left")]
+
+
+@pack_meshes
+@pytest.mark.slow
+@pytest.mark.parametrize("name,scene,targets,plan", CONE_CASES, ids=[c[0] for c in CONE_CASES])
+def test_push_square_within_the_friction_cone(name, scene, targets, plan):
+    import math
+    from v2a_sim.control import push, push_pose
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    ph = new({"objects": CONE_SCENES[scene]})
+    seen = []
+    orig = push._push_pose
+
+    def spy(rig, i, start, u, *a):
+        pose = orig(rig, i, start, u, *a)
+        seen.append(push_pose._slant(pose.yaw, math.atan2(u[1], u[0]) + math.pi / 2) <= push_pose._cone(ph, i))
+        return pose
+    push._push_pose = spy
+    try:
+        out = rollout(ph, "push_dir", targets, {"direction": plan.split("::")[-1]}, plan)
+    finally:
+        push._push_pose = orig
+    step = out["steps"][-1]
+    assert seen == [True]
+    assert step["ok"], (step, out["physical"])
+    assert 0.06 <= step["moved_m"][0] <= 0.14 and step["moved_m"][1] <= 0.03, step  # landed within 3 cm aside
