@@ -6,7 +6,9 @@ scratch copy of the state (``_first_hit``): the first whose whole path (across, 
 keeps every link off the other objects is the :class:`Pose` (one clear by CHECK_MARGIN first: the
 servos' lag carries the hand a few mm off the checked path); when none is clear, the one that goes
 farthest before its first touch. The last fallback starts the stroke CLOSE_IN nearer the object (the
-hand body 1.5 cm farther from a tall neighbour behind it).
+hand body 1.5 cm farther from a tall neighbour behind it). Yaws within the friction cone of square to
+the push (``_cone``) are searched first through the centred and side ways in: a face slanted beyond it
+lets the object slide along the fingers (pot1, kettle1 and wine glasses left 4-4.4 cm aside at 45 deg).
 """
 from __future__ import annotations
 
@@ -53,7 +55,8 @@ class Pose(NamedTuple):
 def _push_yaws(ph, i: int, start, u, ride) -> list:
     """Yaws of the closed fingers for a push, best first: across the push (a wide pusher) unless
     another yaw, in 15-degree steps, keeps the 20 cm hand farther from the other objects along
-    the whole stroke (start to one step and a bit beyond); nearest to across first."""
+    the whole stroke (start to one step and a bit beyond); nearest to across first; yaws within the
+    friction cone of square (across or along the push) before slanted ones."""
     across = math.atan2(u[1], u[0]) + math.pi / 2
     others = [k for k in range(ph.n) if k != i and k not in ride]
     stops = [start + u * t for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
