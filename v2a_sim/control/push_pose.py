@@ -6,7 +6,9 @@ scratch copy of the state (``_first_hit``): the first whose whole path (across, 
 keeps every link off the other objects is the :class:`Pose` (one clear by CHECK_MARGIN first: the
 servos' lag carries the hand a few mm off the checked path); when none is clear, the one that goes
 farthest before its first touch. The last fallback starts the stroke CLOSE_IN nearer the object (the
-hand body 1.5 cm farther from a tall neighbour behind it).
+hand body 1.5 cm farther from a tall neighbour behind it). Yaws within the friction cone of square to
+the push (``_cone``) are searched first through the centred and side ways in: a face slanted beyond it
+lets the object slide along the fingers (pot1, kettle1 and wine glasses left 4-4.4 cm aside at 45 deg).
 """
 from __future__ import annotations
 
@@ -53,7 +55,8 @@ class Pose(NamedTuple):
 def _push_yaws(ph, i: int, start, u, ride) -> list:
     """Yaws of the closed fingers for a push, best first: across the push (a wide pusher) unless
     another yaw, in 15-degree steps, keeps the 20 cm hand farther from the other objects along
-    the whole stroke (start to one step and a bit beyond); nearest to across first."""
+    the whole stroke (start to one step and a bit beyond); nearest to across first; yaws within the
+    friction cone of square (across or along the push) before slanted ones."""
     across = math.atan2(u[1], u[0]) + math.pi / 2
     others = [k for k in range(ph.n) if k != i and k not in ride]
     stops = [start + u * t for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, 4)]
@@ -68,9 +71,22 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
                 best = min(best, geo.footprint_gap_point(ph, k, p + t * v) - 0.025)
         return best
     cands = [across + k * math.pi / 12 for k in range(-5, 7)]
+    cone = _cone(ph, i)
     if not others:
         return sorted(cands, key=lambda y: abs(y - across))
-    return sorted(cands, key=lambda y: (-round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
+    return sorted(cands, key=lambda y: (_slant(y, across) > cone, -round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
+
+
+def _cone(ph, i: int) -> float:
+    """The friction cone's half angle of the fingers on object i (its geoms' friction rules the
+    pair): a flat face slanted more than this off square to the push lets the object slide along it."""
+    return math.atan(max(float(ph.scene.objects[i].aff.roughness), 0.05)) + 1e-6
+
+
+def _slant(yaw: float, across: float) -> float:
+    """How far the fingers at ``yaw`` are off square to the push (across it or along it)."""
+    d = abs((yaw - across + math.pi / 2) % math.pi - math.pi / 2)
+    return min(d, math.pi / 2 - d)
 
 
 def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
@@ -201,11 +217,16 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
         s0 = c - u * (st[1] + PUSH_GAP) + np.array([-u[1], u[0]]) * st[2]
         across = near(math.atan2(u[1], u[0]) + math.pi / 2)
         groups.insert(0, ([(s0, s0, [])], [across, across + math.pi], [min(heights)], st[0], 0.0))
+    n, s0 = np.array([-u[1], u[0]]), start + u * CLOSE_IN
+    far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
+    across, cone = math.atan2(u[1], u[0]) + math.pi / 2, _cone(ph, i)
+    square = [(g, [y for y in ys if _slant(y, across) <= cone], zs, f, cl) for g, ys, zs, f, cl in groups if not cl]
+    pose = _search(rig, i, square, u, p0, zt, allowed, zmax, tips, more)  # square within the friction cone first
+    if pose is not None and pose.clear:
+        return pose
     pose = _search(rig, i, groups, u, p0, zt, allowed, zmax, tips, more)
     if pose.clear:
         return pose
-    n, s0 = np.array([-u[1], u[0]]), start + u * CLOSE_IN
-    far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
     last = _search(rig, i, [(far, yaws, heights, 0.0, CLOSE_IN)], u, p0, zt, allowed, zmax, tips, more)
     return last if last.clear else pose
 
