@@ -69,7 +69,8 @@ def stiffness(rig) -> dict:
     ph.set_fingers(0.04)
     rig.tick(15, rig.allowed(i))
     if len(xs) < 3:
-        raise PhysFail("not_squeezable", f"the fingers found no two sides of object {i} to squeeze")
+        raise PhysFail("not_squeezable", f"the fingers met both sides of object {i} in fewer than 3 of "
+                                          f"{len(SQUEEZE_N)} squeeze steps")
     slope = np.polyfit(np.asarray(xs) * 1000.0, np.asarray(fs), 1)[0]  # N per mm of opening
     return _record(rig, "stiffness", i, round(float(-slope), 3), "n_per_mm")
 

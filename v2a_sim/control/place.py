@@ -128,9 +128,10 @@ def lower_held(rig, j: int) -> float:
             continue
         if hits >= 2:
             # the held object (or the fingers) rests on something: hold where the hand is; the
-            # target 2 steps lower pressed the servos 2 cm into the support (300 N on a glass's rim)
+            # target 2 steps lower pressed the servos 2 cm into the support (300 N on a glass's rim); at the
+            # step's xy, not the descent's start (that undid _follow's tracking of the part in an opening)
             q = ph.tcp_pos()
-            rig.go([p[0], p[1], q[2] + 0.002], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
+            rig.go([xy[0], xy[1], q[2] + 0.002], speed=SLOW, allowed=rig.allowed(j), settle=2, tol=None)
             break
     rig.tick(5, rig.allowed(j))
     from .moves import check_held  # moves imports this module

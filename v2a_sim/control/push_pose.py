@@ -19,6 +19,7 @@ import numpy as np
 
 from . import geometry as geo
 from . import ik as ik_mod
+from .descent import CHECK_MARGIN
 from .moves import STEP
 from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height
 
@@ -36,7 +37,8 @@ CLOSE_IN = 0.015  # the last fallback: the ways in with the start this much near
 OFF_FAR = (0.02, -0.02, 0.03, -0.03)  # when no way is clear, close-in strokes this far off the centre line
 # (a toaster 1.8 cm behind the centre of a turned toaster's trailing face left 8 cm 4 cm off it; the
 # stroke keeps its offset; the push's own bounds, along and aside, judge a push that turns the object)
-CHECK_MARGIN = 0.005  # a clear path this far from the others first (the hand's tracking lag: a body 5 mm off a toaster met it)
+# a clear path CHECK_MARGIN (5 mm, descent's) from the others first (the hand's tracking lag: a body 5 mm off a
+# toaster met it); on a many-hull pack body MuJoCo's midphase does not apply a raised margin (docs/control.md)
 STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
 
 
@@ -204,7 +206,6 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     near = lambda y: rig.yaw + (y - rig.yaw + math.pi / 2) % math.pi - math.pi / 2  # noqa: E731  (as rig.turn)
     yaws = [v for y in _push_yaws(ph, i, start, u, ride) for v in (near(y), near(y) + math.pi)]
     p0 = ph.tcp_pos()[:2]
-    free = allowed - {i}
     heights = [z for z in _heights(ph, i) if any(_tilts(ph, i, y, u, z, zmax) for y in yaws)]
     tips = not heights  # every height tips it: the lowest, upright (the one nearest to sliding it)
     heights = heights or [min(_heights(ph, i))]
