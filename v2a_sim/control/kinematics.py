@@ -2,12 +2,27 @@
 moving through a list of poses."""
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import math
 import weakref
 
 import numpy as np
 
 _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
+
+
+@contextmanager
+def raised_margins(ph, margin: float):
+    """The arm's collision margins raised to at least ``margin`` inside the block, restored after it
+    (so a kinematic check counts near misses as touches; inert on many-hull bodies, docs/control.md)."""
+    m, arm = ph.model, ph.arm_geom
+    keep = m.geom_margin[arm].copy()
+    m.geom_margin[arm] = np.maximum(keep, margin)
+    try:
+        yield
+    finally:
+        m.geom_margin[arm] = keep
 
 
 def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0):
@@ -19,13 +34,8 @@ def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=N
     current target).  ``margin``: near misses closer than this count as touches (the arm's collision
     margins raised that much for the check only, restored before returning)."""
     if margin > 0.0:
-        m, arm = rig.ph.model, rig.ph.arm_geom
-        keep = m.geom_margin[arm].copy()
-        m.geom_margin[arm] = np.maximum(keep, margin)
-        try:
+        with raised_margins(rig.ph, margin):
             return path_hits(rig, poses, allowed, fingers, forbid, q0)
-        finally:
-            m.geom_margin[arm] = keep
     import mujoco
     from . import ik as ik_mod
     ph = rig.ph

@@ -20,6 +20,7 @@ import numpy as np
 from . import geometry as geo
 from . import ik as ik_mod
 from .descent import CHECK_MARGIN
+from .kinematics import _POSE_DATA, raised_margins
 from .moves import STEP
 from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height
 
@@ -98,15 +99,9 @@ def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
     len(poses) when the path is clear, -1 when a pose is out of reach.  ``margin``: near misses
     closer than this count as touches (the arm's collision margins raised for the check only)."""
     if margin > 0.0:
-        m, arm = rig.ph.model, rig.ph.arm_geom
-        keep = m.geom_margin[arm].copy()
-        m.geom_margin[arm] = np.maximum(keep, margin)
-        try:
+        with raised_margins(rig.ph, margin):
             return _first_hit(rig, poses, fingers)
-        finally:
-            m.geom_margin[arm] = keep
     import mujoco
-    from .kinematics import _POSE_DATA
     ph = rig.ph
     d = _POSE_DATA.get(ph)
     if d is None:
