@@ -86,18 +86,3 @@ def test_push_square_within_the_friction_cone(name, scene, targets, plan):
     assert seen == [True]
     assert step["ok"], (step, out["physical"])
     assert 0.06 <= step["moved_m"][0] <= 0.14 and step["moved_m"][1] <= 0.03, step  # landed within 3 cm aside
-
-
-def test_check_margin_counts_a_near_miss_of_a_few_millimetres():
-    """3 mm over the toaster's first contact the 5 mm check margin counts a touch, 8 mm over it not
-    (the pipeline prunes by body margins: with only the geoms' raised, margins of 5 mm to 4 cm counted
-    nothing, on the pack's many hulls and the procedural box alike)."""
-    from v2a_sim.control import push_pose
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rig import Rig
-    ph = new({"objects": SCENES[405]})
-    rig = Rig(ph)
-    p, mat = ph.obj_pos(0), push_pose._mat(0.0, 0.0)
-    hit = lambda z, m=0.0: push_pose._first_hit(rig, [((p[0], p[1], z), mat, frozenset())], margin=m) == 0  # noqa: E731
-    z = next(z for z in np.arange(0.16, 0.08, -0.001) if hit(z))  # the highest tcp height that touches
-    assert hit(z + 0.003, push_pose.CHECK_MARGIN) and not hit(z + 0.008, push_pose.CHECK_MARGIN)

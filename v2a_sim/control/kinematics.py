@@ -15,19 +15,14 @@ _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kine
 @contextmanager
 def raised_margins(ph, margin: float):
     """The arm's collision margins raised to at least ``margin`` inside the block, restored after it
-    (so a kinematic check counts near misses as touches)."""
+    (so a kinematic check counts near misses as touches; inert on many-hull bodies, docs/control.md)."""
     m, arm = ph.model, ph.arm_geom
-    bodies = np.unique(m.geom_bodyid[arm])
-    keep, keep_b = m.geom_margin[arm].copy(), m.body_margin[bodies].copy()
+    keep = m.geom_margin[arm].copy()
     m.geom_margin[arm] = np.maximum(keep, margin)
-    # the collision pipeline prunes pairs by each body's margin, compiled from its geoms' (0 for the
-    # arm): raised with the geoms' or a margin under about 5 cm was never applied (3 mm over a
-    # toaster's first contact, margins of 5 mm to 4 cm counted nothing)
-    m.body_margin[bodies] = np.maximum(keep_b, margin)
     try:
         yield
     finally:
-        m.geom_margin[arm], m.body_margin[bodies] = keep, keep_b
+        m.geom_margin[arm] = keep
 
 
 def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0):

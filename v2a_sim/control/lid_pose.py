@@ -45,14 +45,12 @@ def open_lid_margin(ph, margin: float = LID_MARGIN_M):
     m = ph.model
     geoms = [g for i, o in enumerate(ph.twin.objects) if o.lid_hinge and ph.lid_angle(i) > OPEN_RAD
              for g in np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(o.lid_hinge).id])[0]]
-    bodies = np.unique(m.geom_bodyid[geoms]) if geoms else np.zeros(0, int)
-    saved, saved_b = m.geom_margin[geoms].copy(), m.body_margin[bodies].copy()
+    saved = m.geom_margin[geoms].copy()
     m.geom_margin[geoms] = saved + margin
-    m.body_margin[bodies] = saved_b + margin  # pairs are pruned by body margins too (kinematics.raised_margins)
     try:
         yield
     finally:
-        m.geom_margin[geoms], m.body_margin[bodies] = saved, saved_b
+        m.geom_margin[geoms] = saved
 
 
 def lid_of(ph, i: int) -> Lid:
