@@ -86,3 +86,20 @@ def test_push_square_within_the_friction_cone(name, scene, targets, plan):
     assert seen == [True]
     assert step["ok"], (step, out["physical"])
     assert 0.06 <= step["moved_m"][0] <= 0.14 and step["moved_m"][1] <= 0.03, step  # landed within 3 cm aside
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known gap (docs/control.md, kinematic checks): MuJoCo prunes pairs by each body's compiled margin "
+    "(0 for the arm), so a margin raised on the geoms alone is not applied; raising body_margin too "
+    "passes this test but was not kept (press_button's check then found no pose in 2 val boils)"))
+def test_check_margin_counts_a_near_miss_of_a_few_millimetres():
+    """3 mm over the toaster's first contact the 5 mm check margin counts a touch, 8 mm over it not."""
+    from v2a_sim.control import push_pose
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rig import Rig
+    ph = new({"objects": SCENES[405]})
+    rig = Rig(ph)
+    p, mat = ph.obj_pos(0), push_pose._mat(0.0, 0.0)
+    hit = lambda z, m=0.0: push_pose._first_hit(rig, [((p[0], p[1], z), mat, frozenset())], margin=m) == 0  # noqa: E731
+    z = next(z for z in np.arange(0.16, 0.08, -0.001) if hit(z))  # the highest tcp height that touches
+    assert hit(z + 0.003, push_pose.CHECK_MARGIN) and not hit(z + 0.008, push_pose.CHECK_MARGIN)
