@@ -15,7 +15,8 @@ _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kine
 @contextmanager
 def raised_margins(ph, margin: float):
     """The arm's collision margins raised to at least ``margin`` inside the block, restored after it
-    (so a kinematic check counts near misses as touches; inert on many-hull bodies, docs/control.md)."""
+    (meant to make a kinematic check count near misses as touches; not applied: MuJoCo prunes pairs by
+    the bodies' compiled margins, 0 for the arm; docs/control.md, kinematic checks)."""
     m, arm = ph.model, ph.arm_geom
     keep = m.geom_margin[arm].copy()
     m.geom_margin[arm] = np.maximum(keep, margin)

@@ -39,7 +39,7 @@ OFF_FAR = (0.02, -0.02, 0.03, -0.03)  # when no way is clear, close-in strokes t
 # (a toaster 1.8 cm behind the centre of a turned toaster's trailing face left 8 cm 4 cm off it; the
 # stroke keeps its offset; the push's own bounds, along and aside, judge a push that turns the object)
 # a clear path CHECK_MARGIN (5 mm, descent's) from the others first (the hand's tracking lag: a body 5 mm off a
-# toaster met it); on a many-hull pack body MuJoCo's midphase does not apply a raised margin (docs/control.md)
+# toaster met it); not applied as yet: MuJoCo prunes pairs by body margins (docs/control.md, kinematic checks)
 STROKE_N = 7  # stroke poses the kinematic check samples (2.5 cm apart: 5 cm let a lid lever of a neighbour through)
 
 
