@@ -182,7 +182,7 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     every link off what the lowering minds."""
     from . import ik as ik_mod
     mat = ik_mod.down_mat(yaw) if mat is None else mat  # a leaning hand (tilt.py) passes its own
-    if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in (path[-1], path[n_high])):
+    if not all(rig.reaches(p, mat) for p in (path[-1], path[n_high])):
         return False
     dont, above = _minded(rig, j, avoid)
     poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
@@ -245,6 +245,6 @@ def _reachable_yaw(rig, points, yaw: float, free: bool) -> float:
     cands = [(q, rig.near_yaw(y)) for q, y in cands]
     cands = [y for q, y in sorted(cands, key=lambda c: (c[0], abs(c[1] - rig.yaw)))]
     for y in cands:
-        if all(any(rig.ik.solve(p, ik_mod.down_mat(y), seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):
+        if all(rig.reaches(p, ik_mod.down_mat(y)) for p in points):
             return y
     return cands[0]

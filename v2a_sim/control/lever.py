@@ -63,7 +63,7 @@ def _press_clear(rig, i: int, path, mat, angles=None, side: float = 0.0) -> bool
     the lid set to ``angles`` (one a point), none of its geoms but the pressed lever either (the
     wrist met a 20 cm pot lid rising past 1.3 rad, which then stalled and fell back)."""
     from .kinematics import path_hits
-    if not all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in path):
+    if not all(rig.reaches(p, mat) for p in path):
         return False
     allowed = rig.allowed(i, *inside(rig.ph, i))
     if path_hits(rig, [(p, mat) for p in path], allowed, fingers=0.0) != set():

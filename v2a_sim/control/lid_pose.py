@@ -90,7 +90,7 @@ def reachable_yaw(rig, yaw: float, points, strict: bool = False):
     pointing-down poses at ``points`` IK reaches, else ``yaw`` (None when ``strict``)."""
     for y in (yaw, yaw + math.pi):
         mat = ik_mod.down_mat(y)
-        if all(any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)) for p in points):
+        if all(rig.reaches(p, mat) for p in points):
             return y
     return None if strict else yaw
 
@@ -106,7 +106,7 @@ def turn_to(rig, yaw: float, allowed, exact: bool = False) -> bool:
     for y in cands:
         y = rig.near_yaw(y) if not exact else y
         mat = ik_mod.down_mat(y)
-        if any(rig.ik.solve(p, mat, seed).ok for seed in (rig.q, ik_mod.REST)):
+        if rig.reaches(p, mat):
             rig.turn(y, allowed=allowed, exact=True)
             return True
     return False

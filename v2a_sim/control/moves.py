@@ -114,7 +114,7 @@ def _reachable_travel_yaw(rig, pos) -> float:
         return rig.yaw
     for dyaw in (0.0, math.pi / 2, -math.pi / 2, math.pi):
         mat = ik_mod.down_mat(rig.yaw + dyaw)
-        if any(rig.ik.solve(pos, mat, q).ok for q in (rig.q, ik_mod.REST)):  # as Rig.solve tries them
+        if rig.reaches(pos, mat):
             if dyaw:  # the engine keeps the part's yaw: said in the step, so a later footprint reads true
                 rig.notes.append(f"the hand turned {math.degrees(dyaw):+.0f} deg to reach the destination; "
                                  f"object {rig.held} turned with it")

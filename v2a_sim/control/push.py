@@ -172,10 +172,6 @@ def _check_blocked(ph, i: int, ride) -> None:
         raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
 
 
-def _reaches(rig, p, mat) -> bool:
-    return rig.ik.solve(p, mat, rig.q).ok or rig.ik.solve(p, mat, ik_mod.REST).ok
-
-
 def _rise(rig, zt: float, allowed) -> None:
     """Straight up to zt (IK waypoints 6 cm apart), the hand pointing down at its yaw, else at the
     nearest yaw (15-degree steps, all round) at which IK reaches every waypoint (near the base or at the far
@@ -185,7 +181,7 @@ def _rise(rig, zt: float, allowed) -> None:
     way = [(p0[0], p0[1], p0[2] + (zt - p0[2]) * k / n) for k in range(1, n + 1)]
     for k in sorted(range(-11, 13), key=abs):
         y = rig.yaw + k * math.pi / 12
-        if all(_reaches(rig, w, ik_mod.down_mat(y)) for w in way):
+        if all(rig.reaches(w, ik_mod.down_mat(y)) for w in way):
             rig.yaw = y
             break
     rig.line([p0[0], p0[1], zt], allowed=allowed, step=0.06)

@@ -127,6 +127,10 @@ class Rig:
         return frozenset(out)
 
     # ------------------------------------------------------------ motion
+    def reaches(self, pos, mat) -> bool:
+        """IK reaches the pose from the current target or the rest posture (the seeds solve tries)."""
+        return self.ik.solve(pos, mat, self.q).ok or self.ik.solve(pos, mat, ik_mod.REST).ok
+
     def solve(self, pos, mat) -> np.ndarray:
         if self.continuous:  # stay on the current branch: no jump through another arm posture
             r = self.ik.solve(pos, mat, self.q, iters=120, rest=self.q)
