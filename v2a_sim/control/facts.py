@@ -65,14 +65,9 @@ def _closer(rig, a: int, b: int) -> bool:
     now = np.linalg.norm(ph.obj_pos(a)[:2] - ph.obj_pos(b)[:2])
     then = np.linalg.norm(rig.start[a][:2] - rig.start[b][:2])
     still = np.linalg.norm(ph.obj_pos(b)[:2] - rig.start[b][:2]) < 0.01
-    return bool(slid(rig, a) and still and now < then - push_gain() / 2)
-
-
-def push_gain() -> float:
-    """The catalogue's push gain (``push_gain_m``, 2 cm): the engine counts push_towards done at
-    that gain; the twin at half of it, the slack of a push landing within AT_M."""
-    from engine import catalogue
-    return float(catalogue.load().constants["push_gain_m"])
+    # the catalogue's push gain (2 cm) is where the engine counts push_towards done; the twin counts
+    # half of it, the slack of a push landing within AT_M
+    return bool(slid(rig, a) and still and now < then - geo.constant("push_gain_m") / 2)
 
 
 def _near(a, b, tol=AT_M) -> bool:

@@ -40,11 +40,16 @@ def engine_gap(ph, i: int, j: int) -> float:
     return float(eg.fp_gap(a, b))
 
 
+def constant(name: str) -> float:
+    """A constant of the catalogue (``assets/catalogue.json``, read once), which the engine reads too."""
+    from engine import catalogue
+    return float(catalogue.load().constants[name])
+
+
 def clearance() -> float:
     """The gripper's clearance of the catalogue (``gripper_clearance_m``): a neighbour nearer the
     target than this is a close one, which a lowering minds only when the plan avoids it."""
-    from engine import catalogue
-    return float(catalogue.load().constants["gripper_clearance_m"])
+    return constant("gripper_clearance_m")
 
 
 def minded_near(ph, i: int, j: int, avoid) -> bool:
