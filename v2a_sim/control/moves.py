@@ -24,6 +24,11 @@ STEP = _K["push_step_m"]
 WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])
 HELD_SPEED = 0.6  # m/s: travel with an object in the gripper
 LID_CLEAR_M = 0.03  # m: a held part's bottom over the top of a standing open lid while travelling
+QUARTER_FIRST = (0.0, math.pi / 2, -math.pi / 2, math.pi)
+# the fingers are symmetric under a half turn about the vertical: for the empty hand and for a part
+# between the pads (its footprint unchanged) a half turn is tried before a quarter
+HALF_FIRST = (0.0, math.pi, math.pi / 2, -math.pi / 2)
+HELD_TURN_SPEED = 4.0  # rad/s: the fastest joint's peak while a finger-held part turns with the hand (flip's FLIP_JOINT_SPEED)
 
 
 def controller(op: str):
@@ -96,15 +101,49 @@ def travel(rig, xy, allowed) -> None:
     # at half the free speed (a smoothstep of 40 cm at 1.2 m/s peaks near 2 g, flinging tall glasses)
     speed = 1.2 if rig.held < 0 else 0.4 if rig.rim else HELD_SPEED
     if rig.held >= 0 and rig.grip in ("soft", "hard"):  # a straight line at the hand's orientation (a joint-space move tilts the hand on the way)
-        rig.sweep_line([xy[0], xy[1], z], speed, allowed, tol=0.008)
+        if not _turning_sweep(rig, [xy[0], xy[1], z], speed, allowed):
+            rig.sweep_line([xy[0], xy[1], z], speed, allowed, tol=0.008)
     else:
-        if rig.held >= 0:
-            rig.yaw = _reachable_travel_yaw(rig, [xy[0], xy[1], z])
+        rig.yaw = _reachable_travel_yaw(rig, [xy[0], xy[1], z], HALF_FIRST if rig.held < 0 else QUARTER_FIRST)
         rig.go([xy[0], xy[1], z], speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
 
-def _reachable_travel_yaw(rig, pos) -> float:
+
+def _turning_sweep(rig, pos, speed: float, allowed) -> bool:
+    """A finger-held part carried to ``pos`` where the hand's own yaw is out of IK's reach (joint 7
+    at its limit: glass3 held at yaw 1.83 and carried to x 0.47, y -0.17 needed q7 beyond -2.90,
+    val-0001595): one smooth sweep that turns the hand by a half turn (the pads' footprint is the
+    same), else a quarter, on the way, the yaw laid along the IK chain.  False (nothing moved) when
+    the hand's yaw reaches ``pos`` or no turn does."""
+    from . import ik as ik_mod
+    from .rig import SWEEP_STEP
+    if getattr(rig, "continuous", False) or rig.reaches(pos, ik_mod.down_mat(rig.yaw)):
+        return False
+    p0, pos = rig.ph.tcp_pos(), np.asarray(pos, float)
+    dist = float(np.linalg.norm(pos - p0))
+    for dyaw in (math.pi, -math.pi, math.pi / 2, -math.pi / 2):
+        n = max(1, int(math.ceil(dist / SWEEP_STEP)), int(math.ceil(abs(dyaw) / 0.15)))
+        qs = [rig.q.copy()]
+        for k in range(1, n + 1):
+            r = rig.ik.solve(p0 + (pos - p0) * k / n, ik_mod.down_mat(rig.yaw + dyaw * k / n), qs[-1])
+            if not r.ok:
+                break
+            qs.append(r.q)
+        else:
+            span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
+            rig.notes.append(f"the hand turned {math.degrees(dyaw):+.0f} deg on the way to reach the destination; "
+                             f"object {rig.held} turned with it")
+            for _ in rig.sweep(qs, max(1.5 * dist / speed, 1.5 * span / HELD_TURN_SPEED, 0.024), allowed):
+                pass
+            rig.yaw = rig.yaw + dyaw
+            rig.tick(2, allowed)
+            rig.converge(pos, allowed, True, 0.008)
+            return True
+    return False
+
+
+def _reachable_travel_yaw(rig, pos, turns=QUARTER_FIRST) -> float:
     """The hand's yaw for carrying a part to ``pos``: its own where IK reaches it pointing down,
     else the nearest quarter turn that does (the move turns the hand on the way; the part turns
     with it).  Carrying fork1 on the cup to x 0.64 at its grasp yaw needed a wrist beyond joint 7's
@@ -112,10 +151,10 @@ def _reachable_travel_yaw(rig, pos) -> float:
     from . import ik as ik_mod
     if getattr(rig, "continuous", False):
         return rig.yaw
-    for dyaw in (0.0, math.pi / 2, -math.pi / 2, math.pi):
+    for dyaw in turns:
         mat = ik_mod.down_mat(rig.yaw + dyaw)
         if rig.reaches(pos, mat):
-            if dyaw:  # the engine keeps the part's yaw: said in the step, so a later footprint reads true
+            if dyaw and rig.held >= 0:  # the engine keeps the part's yaw: said in the step, so a later footprint reads true
                 rig.notes.append(f"the hand turned {math.degrees(dyaw):+.0f} deg to reach the destination; "
                                  f"object {rig.held} turned with it")
             return rig.yaw + dyaw
