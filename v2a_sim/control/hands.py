@@ -207,14 +207,39 @@ def _aim_drop(rig, h: int) -> None:
         rig.tick(6, rig.allowed())
         return
     from .lid_clear import clear_of_lid  # the hand's long side along an open lid's hinge, as lower_held turns it
-    rig.descent_avoid = rig.avoid
+    # the engine lowers nothing here: the lowering is the controller's own, so it minds every other
+    # object, a close neighbour too (kettle1's twin 4 cm away was met by the hand body, val-0001715)
+    rig.descent_avoid = frozenset(range(ph.n)) - {h, j}
     clear_of_lid(rig, j)
     path = [(np.array([xy[0], xy[1], p[2] + (z - p[2]) * k / 4]), ik_mod.down_mat(rig.yaw)) for k in range(1, 5)]
     if path_hits(rig, path, rig.allowed(j), forbid=open_lid_geoms(ph, j)) != set():
         rig.tick(6, rig.allowed())
         return
     rig.line([xy[0], xy[1], z], allowed=rig.allowed(), step=0.05)
-    lower_held(rig, j)
+    if _twist_clear(rig, j, xy, z):
+        lower_held(rig, j)
+
+
+TWIST_RAD = 0.04  # rad: the hand's yaw either way of the checked one in the raised release's own descent
+
+
+def _twist_clear(rig, j: int, xy, z: float) -> bool:
+    """The raised release's descent into j from ``z`` (tcp) stays off every other object with the
+    hand turned TWIST_RAD either way of its yaw: the check of ``clear_of_lid`` passes a pose with
+    the hand body under 1 mm from a neighbour's lid lever, and the real hand (servo lag, the held
+    part's load) met it (kettle1's twin, val-0001715).  The engine lowers nothing here, so where the
+    descent is not clear by that much the part is let go where it is, 3 cm over the rim."""
+    from .descent import open_lid_geoms
+    from .kinematics import path_hits
+    from .place import placement_bottom
+    goal = placement_bottom(rig, j) + rig.hold_dz
+    zs = np.linspace(z, goal, 2 + int(max(z - goal, 0.0) / 0.03))[1:]
+    forbid = open_lid_geoms(rig.ph, j)
+    for t in (TWIST_RAD, -TWIST_RAD):
+        poses = [((xy[0], xy[1], zz), ik_mod.down_mat(rig.yaw + t)) for zz in zs]
+        if path_hits(rig, poses, rig.allowed(j), fingers=0.08, forbid=forbid) != set():
+            return False
+    return True
 
 
 def _let_go(rig, h: int) -> None:
