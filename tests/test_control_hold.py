@@ -18,7 +18,7 @@ from engine import planner  # noqa: E402
 from engine.checker import parse_tokens  # noqa: E402
 from engine.scene import from_record  # noqa: E402
 from engine.world import World  # noqa: E402
-from test_control_grasp import scene  # noqa: E402
+from test_control_grasp import needs_pack, scene  # noqa: E402
 from v2a_sim.control.physics import new  # noqa: E402
 from v2a_sim.control.physics_setup import FINGER_CLOSE  # noqa: E402
 from v2a_sim.control.registry import CONTROLLERS  # noqa: E402
@@ -115,3 +115,78 @@ def test_a_small_plastic_glass_stays_between_the_pads_on_the_way():
     assert rig.held_now(0)
     off = ph.tcp_mat().T @ (ph.obj_pos(0) - ph.tcp_pos())  # the glass in the hand's frame
     assert abs(off[0]) < 0.008 and abs(off[1]) < 0.003  # on the pads (1 cm either side), centred between them
+
+
+VAL_SCENE_168 = {"objects": [  # the paper preset's val scene 168
+    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.5174, 0.0841, 0.0], "orientation": [-0.934719, 0.0, 0.0, 0.355388], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized", "material": "ceramic", "colour": "white", "3d_coords": [0.4245, -0.2112, 0.0], "orientation": [0.848377, 0.0, 0.0, 0.529393], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6, "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
+    {"file": "spoon1", "name": "spoon", "category": "spoon", "shape": "long and thin shaped", "size": "small", "material": "metal", "colour": "metallic", "3d_coords": [0.6101, -0.0844, 0.0], "orientation": [0.971035, 0.0, 0.0, 0.238939], "bbox": [0.02502, 0.14838, 0.01242], "scale_factor": 0.6, "weight_gt": 90, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": True},
+    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.3256, 0.0107, 0.0], "orientation": [-0.223682, 0.0, 0.0, 0.974662], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True},
+    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "small", "material": "plastic", "colour": "brown", "3d_coords": [0.6567, 0.0002, 0.0], "orientation": [-0.609025, 0.0, 0.0, 0.793151], "bbox": [0.02943, 0.02889, 0.05306], "scale_factor": 0.45, "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True}]}
+
+
+@needs_pack  # the grasp yaw that puts joint 7 near its limit is the pack meshes' one
+@pytest.mark.slow
+def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
+    """Val scene 168: glass3 taken at yaw 1.83 (joint 7 at -2.54) and carried over plate1 at
+    x 0.47, y -0.17, where that yaw needs joint 7 beyond its -2.90 limit (a strict ``unreachable``
+    before ``moves._turning_sweep``).  The hand turns half a turn on the way, in one sweep, and the
+    glass arrives centred between the pads and is stacked on the plate."""
+    ph = new(VAL_SCENE_168)
+    toks = "move::4 move::down grasp::hard move::up move::1 move::down release".split()
+    out = rollout(ph, "stack", [4, 1], {}, toks)
+    assert out["physical"]["success"], out["physical"]
+    assert any("turned" in n for n in out["steps"][4]["notes"]), out["steps"][4]  # the turn was needed
+    assert out["steps"][4]["tcp"][:2] == pytest.approx([0.4245, -0.2112], abs=0.01)
+
+
+def test_the_flip_duration_bounds_every_joints_peak_speed():
+    """``held._half_turn_s`` makes the half turn's sweep (``Rig.sweep``: a smoothstep spread evenly
+    over the waypoints) peak at most FLIP_JOINT_SPEED on every joint, where one segment carries most
+    of a joint's travel too: the whole span alone read 4 and ran joint 5 at 5-7 rad/s (scissors
+    flung off the cup, test-0001120).  Replays the sweep's own interpolation on random paths."""
+    import numpy as np
+
+    from v2a_sim.control import held
+    from v2a_sim.control.rig import smooth
+
+    class _Rig:
+        grip = "attach"
+    rng = np.random.default_rng(0)
+    worst_span_only = 0.0
+    for trial in range(40):
+        steps = rng.uniform(0.0, 0.3, size=(6, 7))
+        steps[rng.integers(6), rng.integers(7)] = rng.uniform(0.5, 1.5)  # one long segment
+        qs = np.vstack([np.zeros(7), np.cumsum(steps, axis=0)])
+        for dur, check in ((held._half_turn_s(_Rig, qs), True),
+                           (max(held.FLIP_HALF_S["attach"], 1.5 * float(np.max(qs[-1])) / held.FLIP_JOINT_SPEED), False)):
+            t = np.linspace(0.0, 1.0, 20001)
+            u = (len(qs) - 1) * smooth(t)
+            k = np.minimum(u.astype(int), len(qs) - 2)
+            path = qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]
+            peak = float(np.max(np.abs(np.diff(path, axis=0)))) / (dur / 20000)
+            if check:
+                assert peak <= held.FLIP_JOINT_SPEED * 1.01, (trial, peak)
+            else:
+                worst_span_only = max(worst_span_only, peak)
+    assert worst_span_only > held.FLIP_JOINT_SPEED * 1.2  # the span alone did not bound it
+
+
+TEST_SCENE_117 = {"objects": [  # the paper preset's test scene 117 (scissors 5 sealed 3 cm off its centre)
+    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large", "material": "metal", "colour": "cyan", "3d_coords": [0.5975, 0.2633, 0.0], "orientation": [0.675545, 0.0, 0.0, 0.737319], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6, "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.4617, 0.0482, 0.0], "orientation": [0.016346, 0.0, 0.0, 0.999866], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.6112, -0.1528, 0.0], "orientation": [0.995905, 0.0, 0.0, 0.090407], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True},
+    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3766, -0.1911, 0.0], "orientation": [-0.999728, 0.0, 0.0, 0.023314], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.4265, 0.3201, 0.0], "orientation": [-0.998425, 0.0, 0.0, 0.056101], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.3146, 0.1001, 0.0], "orientation": [0.938265, 0.0, 0.0, 0.345916], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}]}
+
+
+@pytest.mark.slow
+def test_scissors_sealed_off_centre_stay_on_the_cup_in_a_flip():
+    """Test scene 117: scissors sealed 3 cm off their centre of mass (the flat spot a clear yaw
+    allows); the half turn's wrist swings joint 5 1.03 rad in its last 30 degrees, which at the
+    span-only duration ran at 5-7 rad/s and flung them off (a strict ``slip`` before
+    ``held._segment_peak``)."""
+    out = rollout(new(TEST_SCENE_117), "check_other_side", [5], {}, "move::5 move::down grasp::attach move::up flip")
+    assert out["physical"]["success"], out["physical"]
+    assert out["steps"][-1]["least_up"] < -0.9

@@ -165,3 +165,24 @@ def test_a_bowl_pinched_by_its_rim_goes_into_a_pot_whole():
     assert out["symbolic"]["success"], out["symbolic"]
     assert out["physical"]["success"], out["physical"]
     assert not any(e[0] == "shattered" for e in out["facts"]["events"])
+
+
+VAL_SCENE_180 = {"objects": [  # the paper preset's val scene 180: two kettles 4 cm apart
+    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large", "material": "metal", "colour": "brown", "3d_coords": [0.4659, -0.0158, 0.0], "orientation": [0.641722, 0.0, 0.0, 0.766937], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6, "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large", "material": "metal", "colour": "red", "3d_coords": [0.579, -0.1696, 0.0], "orientation": [-0.895577, 0.0, 0.0, 0.444907], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6, "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "soda_can", "name": "soda can", "category": "soda_can", "shape": "cylindrical", "size": "medium-sized", "material": "metal", "colour": "green", "3d_coords": [0.2965, 0.1444, 0.0], "orientation": [-0.382571, 0.0, 0.0, 0.923926], "bbox": [0.04752, 0.0474, 0.08298], "scale_factor": 0.6, "weight_gt": 200, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True}]}
+
+
+@pytest.mark.slow
+def test_a_raised_release_does_not_meet_the_close_neighbour():
+    """Val scene 180: a soda can released from travel height over kettle1, whose twin stands 4 cm
+    away with its lid lever towards it.  The engine lowers nothing in a raised release, so the
+    controller's own descent into the kettle minds every other object: the descent the lid check
+    passed with the hand body under 1 mm from the twin's lever met it (a strict ``touched`` before
+    ``hands._twist_clear``).  The can still ends inside, the twin untouched."""
+    plan = ["move::1", "avoid::0", "move::down", "open", "move::up", "move::2", "move::down", "grasp::hard",
+            "move::up", "move::1", "rotate", "release"]
+    ph, out = _run(VAL_SCENE_180, "rotate_put_in", [2, 1], plan)
+    assert out["symbolic"]["success"], out["symbolic"]
+    assert out["physical"]["success"], out["physical"]
+    assert out["facts"]["moved_m"][0] < 0.002

@@ -111,8 +111,26 @@ def _half_turn_s(rig, qs) -> float:
     tcp swung 13 cm off its point, and the part was flung off the cup (at 0.9 s, 6 rad/s, too;
     at 1.2 s it held).  The turning part hangs off the hand: the whole arm swinging under it
     loads the grip far more than the wrist's turn."""
-    span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
-    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], 1.5 * span / FLIP_JOINT_SPEED)
+    steps = np.abs(np.diff(np.asarray(qs), axis=0))
+    span = float(np.max(np.sum(steps, axis=0)))
+    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], 1.5 * span / FLIP_JOINT_SPEED,
+               _segment_peak(steps) / FLIP_JOINT_SPEED)
+
+
+def _segment_peak(steps) -> float:
+    """The fastest joint's peak speed x duration of ``Rig.sweep`` over waypoint steps ``steps``
+    (rows: one segment's |dq| per joint): the sweep spends equal shares of its smoothstep u(s) on
+    each segment, so segment k's joints move at |dq_k| x n x u'(s) over its stretch of s.  The whole
+    path's span reads the mean: where one segment carries most of a joint's travel (the wrist's last
+    30 degrees into the inverted pose, joint 5 1.03 of its 2.7 rad: scissors sealed 3 cm off their
+    centre, test-0001120), its joints ran at 5-7 rad/s in a 1 s half turn and flung the part off."""
+    n = len(steps)
+    s = np.linspace(0.0, 1.0, 401)
+    u, du = (3 - 2 * s) * s * s * n, 6 * s * (1 - s)  # u in segments, du/ds of the smoothstep
+    seg = np.minimum(u.astype(int), n - 1)
+    peak = np.zeros(n)
+    np.maximum.at(peak, seg, du)
+    return float(np.max(steps.max(axis=1) * n * peak))
 
 
 def _flip_axis(rig) -> str:
