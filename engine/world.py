@@ -46,6 +46,8 @@ class World:
         self.opening = k["gripper_max_opening_m"]
         self.grasp_width = k["gripper_grasp_width_m"]
         self.fit_margin = k["fit_margin"]
+        self.finger = k["finger_thickness_m"]
+        self.safe_drop = k["fragile_impact_mps"] ** 2 / (2 * 9.81)  # the fall a fragile part survives
         self.x_range = tuple(k["workspace_x_m"])
         self.y_range = tuple(k["workspace_y_m"])
         self.dirs = {d: (v[0] * self.step, v[1] * self.step) for d, v in DIRECTIONS.items()}
@@ -116,6 +118,14 @@ class World:
         """Object i fits through the opening of container j."""
         ex, ey, _ = self.ext[i]
         return max(ex, ey) <= self.aff[j].opening * self.fit_margin
+
+    def falls_in(self, i: int, j: int) -> float:
+        """How far object i falls when it is let go lowered into container j: 0 where the fingers
+        holding it pass j's opening, else j's depth below i's height (the fingers stop on the rim)."""
+        ex, ey, ez = self.ext[i]
+        if max(ex, ey) + 2 * self.finger <= self.aff[j].opening:
+            return 0.0
+        return max(0.0, self.aff[j].depth - ez)
 
     def fits_under_lid(self, i: int, j: int) -> bool:
         return self.ext[i][2] <= self.aff[j].depth

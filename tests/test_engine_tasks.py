@@ -153,3 +153,44 @@ def test_a_planned_push_towards_gains_at_least_the_catalogue_gain(seed):
     s = checker.check(w, plan).state
     before, after = (math.dist(st.pos[0], st.pos[1]) for st in (w.initial, s))
     assert before - after >= w.push_gain - 1e-9 and w.push_gain > 0
+
+
+def _glass_and_thermos():
+    """A small glass3 (2.9 cm wide, 5.3 cm tall) beside thermos1 (3.1 cm opening, 14 cm deep):
+    the glass fits the opening but the fingers round it (1.7 cm each) do not."""
+    from conftest import make_world, obj
+    return make_world(obj("glass3", 0.45, -0.15, scale_factor=0.45), obj("thermos1", 0.45, 0.15))
+
+
+def test_a_fragile_part_let_go_on_a_narrow_deep_rim_falls_and_shatters():
+    w = _glass_and_thermos()
+    assert w.fits(0, 1) and w.falls_in(0, 1) > w.safe_drop > 0.05
+    plan = "move::1 move::down open move::up move::0 move::down grasp::soft move::up move::1 move::down release"
+    v = checker.check(w, plan.split())
+    assert v.error is None, v.message
+    assert ("shattered", 0) in v.state.facts and not any(f[0] == "inside" for f in v.state.facts)
+    r = planner.solve(w, "put_in", (0, 1))
+    assert r.plan is None and "would fall" in r.reason
+    assert planner._bfs(w, tasks.get("put_in"), (0, 1), {}, planner.MAX_DEPTH).plan is None  # the rule, not just the reason
+
+
+def test_a_fragile_part_the_fingers_carry_through_the_opening_goes_in_whole():
+    """The same glass into a pot: the fingers pass its opening, nothing falls."""
+    from conftest import make_world, obj
+    w = make_world(obj("glass3", 0.45, -0.15, scale_factor=0.45), obj("pot1", 0.45, 0.15))
+    assert w.falls_in(0, 1) == 0.0
+    plan = planner.solve(w, "put_in", (0, 1)).plan
+    s = checker.check(w, plan).state
+    assert ("inside", 0, 1) in s.facts and ("shattered", 0) not in s.facts
+
+
+def test_the_catalogue_finger_is_the_twin_finger():
+    """finger_thickness_m is the Panda finger's thickness in assets/panda.xml (both collision boxes)."""
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+    from engine import catalogue
+    root = ET.parse(Path(__file__).resolve().parents[1] / "assets" / "panda.xml").getroot()
+    boxes = [g for g in root.iter("geom") if g.get("name", "").endswith("_finger_collision")]
+    assert len(boxes) == 2
+    for g in boxes:
+        assert 2 * float(g.get("size").split()[1]) == pytest.approx(catalogue.load().constants["finger_thickness_m"])

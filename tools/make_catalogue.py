@@ -87,6 +87,8 @@ CONSTANTS = {
     "squeeze_min_height_m": 0.015,
     "push_step_m": 0.10,
     "push_gain_m": 0.02,
+    "finger_thickness_m": 0.017,
+    "fragile_impact_mps": 1.2,
     "fit_margin": 1.0,
     "workspace_x_m": [0.20, 0.75],
     "workspace_y_m": [-0.40, 0.40],
@@ -147,7 +149,7 @@ def main(pack: Path) -> None:
                     mesh="procedural")
         instances[key] = base
     doc = {
-        "version": 3,
+        "version": 4,
         "about": "V2A-Sim object catalogue: the one source of every affordance. "
                  "Regenerate with tools/make_catalogue.py; rules explained in docs/engine.md.",
         "constants": CONSTANTS,

@@ -39,7 +39,7 @@ CRUSH_N = 35.0
 # moment of the container's catalogue weight over RIM_ARM, at least RIM_SOFT_N, at most RIM_MAX_N
 # (5 N below CRUSH_N, which stays the limit a glass bowl breaks at)
 RIM_MARGIN, RIM_MAX_N, RIM_ARM = 1.5, 30.0, 0.005
-IMPACT_MPS = 1.2
+IMPACT_MPS = geo.constant("fragile_impact_mps")  # the engine's safe fall is v^2 / 2g of it
 WEIGHT_TOL = 0.05
 HOLD_X, HOLD_RAMP = 20.0, 10  # pull once sealed: HOLD_X x the weight, at most the cup's SUCTION_N, over 10 ticks
 
