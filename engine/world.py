@@ -116,8 +116,7 @@ class World:
 
     def fits(self, i: int, j: int) -> bool:
         """Object i fits through the opening of container j."""
-        ex, ey, _ = self.ext[i]
-        return max(ex, ey) <= self.aff[j].opening * self.fit_margin
+        return fit_width(self.ext[i], self.scene.objects[i].shape) <= self.aff[j].opening * self.fit_margin
 
     def falls_in(self, i: int, j: int) -> float:
         """How far object i falls when it is let go lowered into container j: 0 where the fingers
@@ -129,6 +128,14 @@ class World:
 
     def fits_under_lid(self, i: int, j: int) -> bool:
         return self.ext[i][2] <= self.aff[j].depth
+
+
+def fit_width(bbox, shape: str) -> float:
+    """The opening a part needs: its wider side, or for a cuboid its diagonal (held flat, the hand
+    does not turn its sides to the opening: a 13.5 cm square board in a 14.8 cm round pot rested
+    on the rim and the lid on it, catalogue version 4)."""
+    ex, ey = bbox[0], bbox[1]
+    return math.hypot(ex, ey) if shape == "cuboid" else max(ex, ey)
 
 
 def group(s: State, i: int) -> frozenset:

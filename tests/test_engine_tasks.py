@@ -1,5 +1,6 @@
 """Every one of the 22 tasks on randomised scenes: the planner's plan succeeds,
 is minimal (no token can go, no shorter plan exists) and INVALID is right."""
+import math
 import random
 
 import pytest
@@ -194,3 +195,15 @@ def test_the_catalogue_finger_is_the_twin_finger():
     assert len(boxes) == 2
     for g in boxes:
         assert 2 * float(g.get("size").split()[1]) == pytest.approx(catalogue.load().constants["finger_thickness_m"])
+
+
+def test_a_square_board_needs_its_diagonal_of_a_round_opening():
+    """chopping_board1 small (13.5 cm square) over pot1 (14.8 cm opening): its side passes, its
+    diagonal (19.1 cm) does not, so it does not fit; the round mug-sized glass needs only its width."""
+    from conftest import make_world, obj
+    w = make_world(obj("chopping_board1", 0.40, -0.20, scale_factor=0.45), obj("pot1", 0.45, 0.15),
+                   obj("glass1", 0.65, -0.20))
+    e = w.ext[0]
+    assert max(e[0], e[1]) <= w.aff[1].opening < math.hypot(e[0], e[1])
+    assert not w.fits(0, 1) and w.fits(2, 1)
+    assert "does not fit" in planner.solve(w, "put_in", (0, 1)).reason

@@ -10,11 +10,12 @@ from . import geometry as geo
 from .rig import SLOW
 
 def goes_into(ph, h: int, j: int) -> bool:
-    """j is a container, open, whose opening h's footprint passes in any yaw (the fit rule)."""
+    """j is a container, open, whose opening h passes (the engine's fit rule)."""
+    from engine.world import fit_width
     if j < 0:
         return False
-    a, e = ph.scene.objects[j].aff, ph.scene.objects[h].bbox
-    return bool(a.container and max(e[0], e[1]) <= a.opening and (not a.lid or ph.lid_angle(j) > 1.0))
+    a, o = ph.scene.objects[j].aff, ph.scene.objects[h]
+    return bool(a.container and fit_width(o.bbox, o.shape) <= a.opening and (not a.lid or ph.lid_angle(j) > 1.0))
 
 
 PALM_ABOVE_TCP = 0.045  # m: the hand body's lower face above the tcp (panda.xml: 0.1034 - 0.058)
