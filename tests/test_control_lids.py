@@ -154,3 +154,38 @@ def test_open_with_the_near_lever_end_blocked(name, mode):
     v, steps, _ = physical(ph, plan, "open", [1], {})
     assert v.success, (v, steps[-1])
     assert ph.lid_angle(1) > lid_pose.OPEN_RAD
+
+
+def _lid_contacts(ph, d, lid) -> int:
+    """Contacts between an arm geom and a geom of the lid body ``lid`` in ``d``."""
+    mujoco.mj_fwdPosition(ph.model, d)
+    gb, arm = ph.model.geom_bodyid, ph.arm_geom
+    return sum(1 for a, b in d.contact.geom[:d.ncon].tolist() if (gb[a] == lid and arm[b]) or (gb[b] == lid and arm[a]))
+
+
+def test_open_lid_margin_counts_a_near_miss():
+    """Within open_lid_margin an arm geom 5 mm off a standing lid counts as a contact, outside it not
+    (MuJoCo prunes geom pairs by the bodies' margins first: raising the geoms' alone counted nothing)."""
+    ph = new(scene("kettle1"), "procedural")
+    m = ph.model
+    ph.data.qpos[ph.lid_qadr[0]] = objects.LID_OPEN_RAD
+    mujoco.mj_forward(m, ph.data)
+    lid = m.jnt_bodyid[m.joint(ph.twin.objects[0].lid_hinge).id]
+    pad, plate = m.geom("left_pad").id, m.geom(f"{ph.twin.objects[0].body}_lid_collision").id
+    d = mujoco.MjData(m)
+    d.qpos[:] = ph.data.qpos
+    mujoco.mj_fwdPosition(m, d)
+    ft = np.zeros(6)
+    dist = mujoco.mj_geomDistance(m, d, pad, plate, 2.0, ft)
+    u = (ft[:3] - ft[3:]) / np.linalg.norm(ft[:3] - ft[3:])  # from the lid towards the pad (fromto: pad, lid)
+    d.qpos[ph.free_qadr[0]:ph.free_qadr[0] + 3] += u * (dist - 0.005)  # the kettle 5 mm off the pad
+    mujoco.mj_fwdPosition(m, d)
+    assert mujoco.mj_geomDistance(m, d, pad, plate, 2.0, ft) == pytest.approx(0.005, abs=1e-4)
+    margins = m.geom_margin.copy(), m.body_margin.copy()
+    assert _lid_contacts(ph, d, lid) == 0
+    with lid_pose.open_lid_margin(ph, 0.008):
+        assert _lid_contacts(ph, d, lid) > 0
+    with lid_pose.open_lid_margin(ph, 0.003):
+        assert _lid_contacts(ph, d, lid) == 0
+    assert _lid_contacts(ph, d, lid) == 0
+    assert np.array_equal(m.geom_margin, margins[0]) and np.array_equal(m.body_margin, margins[1])

@@ -43,14 +43,20 @@ def open_lid_margin(ph, margin: float = LID_MARGIN_M):
     on the shoulder) and the far end of the 20 cm hand, checked clear, grazed a pot lid standing open
     next to a bowl by 0.6 mm.  The model's margins are restored exactly on leaving."""
     m = ph.model
-    geoms = [g for i, o in enumerate(ph.twin.objects) if o.lid_hinge and ph.lid_angle(i) > OPEN_RAD
-             for g in np.nonzero(m.geom_bodyid == m.jnt_bodyid[m.joint(o.lid_hinge).id])[0]]
-    saved = m.geom_margin[geoms].copy()
+    bodies = [int(m.jnt_bodyid[m.joint(o.lid_hinge).id]) for i, o in enumerate(ph.twin.objects)
+              if o.lid_hinge and ph.lid_angle(i) > OPEN_RAD]
+    if not bodies or margin <= 0.0:
+        yield
+        return
+    geoms = np.nonzero(np.isin(m.geom_bodyid, bodies))[0]
+    saved, saved_b = m.geom_margin[geoms].copy(), m.body_margin[bodies].copy()
     m.geom_margin[geoms] = saved + margin
+    m.body_margin[bodies] = saved_b + margin  # MuJoCo prunes pairs by the bodies' margins first
     try:
         yield
     finally:
         m.geom_margin[geoms] = saved
+        m.body_margin[bodies] = saved_b
 
 
 def lid_of(ph, i: int) -> Lid:
