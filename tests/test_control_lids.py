@@ -189,3 +189,16 @@ def test_open_lid_margin_counts_a_near_miss():
         assert _lid_contacts(ph, d, lid) == 0
     assert _lid_contacts(ph, d, lid) == 0
     assert np.array_equal(m.geom_margin, margins[0]) and np.array_equal(m.body_margin, margins[1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("x,y,yaw", [(0.421, 0.209, 5.66), (0.45, -0.15, 0.6), (0.5, 0.0, 1.0)])
+def test_fill_after_open_keeps_off_the_standing_lid(mode, x, y, yaw):
+    """fill comes down over the cavity along a way that keeps the hand off the object's own open lid: the
+    lid stays on its stop, the kettle upright and filled (coming straight down at the hand's yaw pushed the
+    lid at the first two placements and tipped the kettle over)."""
+    ph = new(scene("kettle1", 0, x, y, yaw), mode)
+    v, steps, _ = physical(ph, "move::0 move::down open fill", "fill", [0], {})
+    assert v.success, (v, steps[-1])
+    assert ph.lid_angle(0) > objects.LID_OPEN_RAD - 0.05 and ph.obj_up(0) > 0.99 and ph.liquid_mass(0) > 0

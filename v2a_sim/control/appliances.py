@@ -94,9 +94,40 @@ def fill(rig, _=None) -> dict:
     rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
     from .lid_pose import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
     reachable_turn(rig, [c[0], c[1], rim + 0.04], rig.allowed(i))
-    rig.go([c[0], c[1], rim + 0.04], allowed=rig.allowed(i))
+    z, yaw = _pour_pose(rig, i, c, rim)
+    if yaw != rig.yaw:
+        rig.turn(yaw, allowed=rig.allowed(i), exact=True)
+    rig.go([c[0], c[1], z], allowed=rig.allowed(i))
     set_liquid(rig, i, 0.8)
     rig.tick(25, rig.allowed(i))
     if ph.liquid_mass(i) <= 0 or ph.obj_up(i) < 0.9:
         raise PhysFail("spilled", f"the liquid did not stay in object {i}")
     return {"liquid_g": round(ph.liquid_mass(i) * 1000, 1)}
+
+
+POUR_ABOVE_RIM = 0.04  # m: the tcp over the cavity's rim while the liquid is poured in
+
+
+def _pour_pose(rig, i: int, c, rim: float) -> tuple:
+    """(tcp height, finger yaw) over the cavity centre ``c`` for pouring: the lowest of POUR_ABOVE_RIM
+    over the rim up to where the hand is, in 1 cm steps, at the hand's yaw, else along the hinge, whose
+    way there keeps the arm off object i's own open lid and the other objects (a kettle's lid standing
+    at its stop was pushed by the hand coming down over the cavity: the 2.4 kg kettle tipped over and
+    spilled); the hand's pose as the hand is when none is."""
+    import numpy as np
+    from . import ik as ik_mod
+    from .descent import open_lid_geoms
+    from .kinematics import path_hits
+    ph = rig.ph
+    p = ph.tcp_pos()
+    forbid = open_lid_geoms(ph, i)
+    yaws = [rig.yaw] + ([rig.near_yaw(ph.obj_yaw(i) + math.pi / 2 + t) for t in (0.0, math.pi)] if forbid else [])
+    opening = ph.finger_opening()
+    low = rim + POUR_ABOVE_RIM
+    for z in [low, *np.arange(low + 0.01, p[2] + 0.005, 0.01)]:
+        for y in yaws:
+            mat = ik_mod.down_mat(y)
+            poses = [(p, mat), ([c[0], c[1], p[2]], mat), ([c[0], c[1], z], mat)]
+            if path_hits(rig, poses, rig.allowed(i), fingers=opening, forbid=forbid) == set():
+                return float(z), y
+    return low, rig.yaw
