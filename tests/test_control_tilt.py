@@ -54,3 +54,34 @@ def test_knots_level_the_hand():
     poses = tilt._knots([((0.5, 0.0, 0.05), 0.3, 0.4), ((0.5, 0.0, 0.15), 0.3, 0.4), ((0.5, 0.0, 0.30), 0.3, 0.0)])
     assert np.allclose(poses[-1][1], tilt.mat(0.3, 0.0)) and np.allclose(poses[0][1], tilt.mat(0.3, 0.4))
     assert np.allclose(poses[-1][0], (0.5, 0.0, 0.30))
+
+
+@pytest.mark.skipif(meshes.pack_dir() is None or os.environ.get("V2A_MESHES") == "procedural",
+                    reason="the layouts are the dataset's, on the pack meshes")
+def test_leaning_descent_follows_its_checked_waypoints(monkeypatch):
+    """The leaning hand goes down through the very points its kinematic check passed (lines of 4-10 cm
+    steps swung the wrist 0.7 rad between IK waypoints the check never saw, and the pads met a kettle's
+    lever the checked poses cleared by 1.7 cm)."""
+    import numpy as np
+    from v2a_sim.control import descent, rig as rig_mod
+    task, targets, plan, k = CASES["kettle1-glass4"]
+    checked, gone = [], []
+    clear, go = descent._descent_clear, rig_mod.Rig.go
+
+    def spy_clear(rig, j, avoid, path, n_high, yaw, *a, mat=None, **kw):
+        ok = clear(rig, j, avoid, path, n_high, yaw, *a, mat=mat, **kw)
+        if ok and mat is not None:
+            checked.append([np.asarray(p, float) for p in path])
+        return ok
+
+    def spy_go(self, pos, *a, **kw):
+        gone.append(np.asarray(pos, float))
+        return go(self, pos, *a, **kw)
+    ph = new(SCENES["kettle1-glass4"])
+    monkeypatch.setattr(descent, "_descent_clear", spy_clear)
+    monkeypatch.setattr(rig_mod.Rig, "go", spy_go)
+    v, steps, _ = physical(ph, " ".join(plan.split()[:k + 1]), task, targets, {})
+    assert v.error is None and abs(steps[k].get("tilt", 0.0)) > 0, steps[k]
+    path = checked[-1]
+    tail = gone[-len(path):]
+    assert len(tail) == len(path) and all(np.allclose(a, b, atol=1e-9) for a, b in zip(tail, path))

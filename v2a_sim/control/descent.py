@@ -90,15 +90,30 @@ def lower_at(rig, j: int, avoid) -> dict:
         rig.turn(yaw, allowed=rig.allowed(), exact=True)
     p = ph.tcp_pos()
     rig.go([c[0], c[1], p[2]], mat, allowed=rig.allowed())
-    if p[2] > above + 0.02:
-        rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1, mat=mat)
-    rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04, mat=mat)
+    if tilt:
+        _follow_checked(rig, j, descent(c), mat)
+    else:
+        if p[2] > above + 0.02:
+            rig.line([c[0], c[1], above], speed=0.8, allowed=rig.allowed(), step=0.1, mat=mat)
+        rig.line([c[0], c[1], z], allowed=rig.allowed(j), step=0.04, mat=mat)
     rig.tilt = tilt
     rig.spot = (j, (float(c[0]), float(c[1])))  # where the hand came down at j (grasp::attach seals there)
     out = {"yaw": round(rig.yaw, 3), "straddle": straddle}
     if tilt:
         out["tilt"] = round(tilt, 3)
     return out
+
+
+def _follow_checked(rig, j: int, checked, mat) -> None:
+    """A leaning hand goes down through the very waypoints its check saw (tilt.dense of the descent):
+    lines of 4-10 cm steps swung its wrist 0.7 rad between IK waypoints the check never saw, and the
+    lagging pads met an open lid's lever the checked poses cleared by 1.7 cm."""
+    from .tilt import dense
+    pts, n_high = dense(*checked)
+    for k, q in enumerate(pts):
+        rig.go(q, mat, speed=0.5, allowed=rig.allowed(j) if k >= n_high else rig.allowed(), settle=0)
+    rig.tick(2, rig.allowed(j))
+    rig.converge(pts[-1], rig.allowed(j))
 
 
 def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float) -> tuple:
