@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import scene  # noqa: E402
+from test_control_grasp import needs_pack, scene  # noqa: E402
 from v2a_sim.control import geometry as geo  # noqa: E402
 from v2a_sim.control import kinematics, moves  # noqa: E402
 from v2a_sim.control.physics import new  # noqa: E402
@@ -81,4 +81,27 @@ def test_roughness_in_a_bowl_turns_the_hand_off_a_stand_mixer():
     """The rim grip's yaw pointed the hand at a stand mixer; the press into the bowl turns it first."""
     rec = scene(("bowl2", 0.336, 0.071, 0.443, "large"), ("blender1", 0.527, 0.066, 4.562, "large"))
     out = rollout(new(rec), "measure_roughness", [0], {}, "move::0 move::down measure::roughness")
+    assert out["physical"]["success"], out["physical"]
+
+
+SPOON_BY_COFFEE_MAKER = (("spoon1", 0.629, -0.169, 3.125, "small"), ("coffee_maker1", 0.4665, -0.0772, -1.92, "large"))
+
+
+@needs_pack  # the procedural coffee maker is a full 21 cm box: its top still meets the wrist 6 cm along the spoon
+def test_spoon_beside_a_coffee_maker_is_lifted_from_near_its_end():
+    """A 21 cm coffee maker 6.6 cm from a spoon on the robot's side (the test split's scene 248, beyond
+    the clearance, so the hand minds it): over the spoon's middle, and up to 0.3 of its length along it,
+    the wrist (link 6, 8.8 cm off the flange axis towards the base, its underside about 17 cm over the
+    tcp) met the coffee maker's top at every yaw; farther along the handle it passes beside it."""
+    from v2a_sim.control import descent
+    rec = scene(*SPOON_BY_COFFEE_MAKER)
+    ph = new(rec)
+    assert geo.engine_gap(ph, 0, 1) > geo.clearance() and ph.height[1] > 0.2
+    rig = Rig(ph)
+    moves.move_to(rig, 0)
+    moves.lower_at(rig, 0, frozenset())  # raises PhysFail('touched') if the arm meets the coffee maker
+    length = max(ph.scene.objects[0].bbox[:2])
+    off = float(np.linalg.norm(np.asarray(rig.spot[1]) - ph.obj_pos(0)[:2]))
+    assert descent.OFFSET_REACH * length < off <= descent.OFFSET_REACH_FAR * length + 1e-6
+    out = rollout(new(rec), "pick_up", [0], {}, "move::0 move::down grasp::attach move::up")
     assert out["physical"]["success"], out["physical"]

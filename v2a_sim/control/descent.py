@@ -26,6 +26,9 @@ MARGINS = (CHECK_MARGIN, CHECK_MARGIN / 2, 0.0)  # tried in turn: the roomiest p
 # pot: a yaw checked with 0.1 mm to spare met the pot's rim; one with 2.5 mm passed)
 CUP_OPENING = 0.03  # m: finger opening over a suction grasp: the 2.4 cm cup passes between the pads
 OFFSET_REACH = 0.3  # of an attach-grip part's length: how far along it an off-centre suction spot may be
+OFFSET_REACH_FAR = 0.42  # ... when no spot within OFFSET_REACH is clear at any margin: the wrist (link 6, 8.8 cm
+# off the flange axis on the robot's side, its underside about 17 cm above the tcp) passes over a 21 cm coffee maker
+# 6.6 cm from a spoon at every yaw and every elbow swivel of the nearly stretched arm; 6 cm along the spoon it does not
 
 
 def lower_at(rig, j: int, avoid) -> dict:
@@ -79,6 +82,9 @@ def lower_at(rig, j: int, avoid) -> dict:
                 yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (margin,))
             if yaw is None:
                 yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin)
+        for margin in MARGINS:  # farther along the part, where the wrist no longer passes over a tall neighbour
+            if yaw is None:
+                yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin, OFFSET_REACH_FAR)
     if yaw is None:
         yaw = _reachable_yaw(rig, [path[-1], path[n_high]], geo.approach_yaws(ph, j, avoid)[0], free)
     mat = None
@@ -101,13 +107,14 @@ def lower_at(rig, j: int, avoid) -> dict:
     return out
 
 
-def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float) -> tuple:
+def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float,
+                 share: float = OFFSET_REACH) -> tuple:
     """(yaw, centre, tcp height) over the first flat patch along the part's long axis, nearest its
-    centre first and at most OFFSET_REACH of its length from it, whose descent checks clear; (None,
+    centre first and at most ``share`` of its length from it, whose descent checks clear; (None,
     c, z) when none is.  A knife beside a soda can: over its middle every yaw of the 5 cm wide hand
     met the can; 4.5 cm along the blade the hand passes beside it."""
     ph = rig.ph
-    reach = OFFSET_REACH * max(ph.scene.objects[j].bbox[:2])
+    reach = share * max(ph.scene.objects[j].bbox[:2])
     for xy, sz in geo.long_axis_spots(ph, j, reach):
         if np.linalg.norm(xy - c[:2]) < 0.01:
             continue  # the centre spot, already checked
