@@ -105,3 +105,27 @@ def test_spoon_beside_a_coffee_maker_is_lifted_from_near_its_end():
     assert descent.OFFSET_REACH * length < off <= descent.OFFSET_REACH_FAR * length + 1e-6
     out = rollout(new(rec), "pick_up", [0], {}, "move::0 move::down grasp::attach move::up")
     assert out["physical"]["success"], out["physical"]
+
+
+FORK_BY_BOARD = (("chopping_board2", 0.4364, 0.0052, 1.271, "large"), ("glass3", 0.3062, -0.0301, 2.342, "small"),
+                 ("fork1", 0.338, -0.0525, 2.928, "small"))
+
+
+def test_suction_check_runs_the_cup_out():
+    """A fork 5 mm from a chopping board whose top stands above the fork's (the val split's scene 59): the
+    descent's check with the cup retracted passed over the fork's middle, and grasp::attach's cup, run out
+    to the fork's top and overhanging its edge, met the board.  The check now runs the cup out as the
+    grasp does: over the spot it picks the run-out cup keeps off the board, and the plan succeeds."""
+    from v2a_sim.control import descent
+    rec = scene(*FORK_BY_BOARD)
+    ph = new(rec)
+    rig = Rig(ph)
+    moves.move_to(rig, 2)
+    moves.lower_at(rig, 2, frozenset({0, 1}))
+    from v2a_sim.control import ik as ik_mod
+    p = ph.tcp_pos()
+    dont = descent._minded(rig, 2, frozenset({0, 1}))[0]
+    assert descent._cup_clear(rig, (p[0], p[1], p[2] - descent.CUP_DESCENT), ik_mod.down_mat(rig.yaw), dont,
+                              descent.CUP_OPENING, 0.0)
+    out = rollout(new(rec), "pick_up", [2], {}, "move::2 avoid::0 avoid::1 move::down grasp::attach move::up")
+    assert out["physical"]["success"], out["physical"]

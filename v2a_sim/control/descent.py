@@ -196,6 +196,8 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     forbid = open_lid_geoms(rig.ph, j)
     if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin) != set():
         return False
+    if rig.ph.scene.objects[j].aff.grip == "attach" and not _cup_clear(rig, path[-1], mat, dont, fingers, margin):
+        return False
     if not sweep or not geo.straddles(rig.ph, j):
         return True
     # the fingers then close on the sides: what stands between a finger and the body is swept too
@@ -203,6 +205,21 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     end = rig.ik.solve(path[-1], mat, rig.q)
     end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
     return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin) == set()
+
+
+CUP_EXTENDED = 0.06  # m: grasp::attach runs the cup's slide out this far at the hover pose (its face 1.5 cm below the tcp)
+
+
+def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
+    """The suction cup run out at the hover pose (CUP_DESCENT above ``low``), as grasp::attach does, keeps
+    off what the lowering minds: the 2.4 cm cup reaches to the part's top and overhangs a fork's edge by
+    4 mm; the check with the cup retracted (its face 4.5 cm over the tcp) passed a fork 5 mm from a
+    chopping board whose top stands above the fork's, and the cup met the board."""
+    from . import ik as ik_mod
+    p = (low[0], low[1], low[2] + CUP_DESCENT)
+    end = rig.ik.solve(p, mat, rig.q)
+    end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
+    return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXTENDED) == set()
 
 
 def open_lid_geoms(ph, j: int) -> frozenset:

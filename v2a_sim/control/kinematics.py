@@ -26,17 +26,19 @@ def raised_margins(ph, margin: float):
         m.geom_margin[arm] = keep
 
 
-def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0):
+def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0,
+              cup: float | None = None):
     """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
     orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
     joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
     it; None when a pose is out of reach.  Contacts with the geoms ``forbid`` (an open lid of an
     allowed object) count wherever they are.  ``q0``: the joints the path starts from (default the
     current target).  ``margin``: near misses closer than this count as touches (the arm's collision
-    margins raised that much for the check only, restored before returning)."""
+    margins raised that much for the check only, restored before returning).  ``cup``: the suction
+    cup's extension (m) along the path (default: as it is now)."""
     if margin > 0.0:
         with raised_margins(rig.ph, margin):
-            return path_hits(rig, poses, allowed, fingers, forbid, q0)
+            return path_hits(rig, poses, allowed, fingers, forbid, q0, cup=cup)
     import mujoco
     from . import ik as ik_mod
     ph = rig.ph
@@ -47,6 +49,8 @@ def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=N
     d.qpos[:] = ph.data.qpos
     if fingers is not None:
         d.qpos[ph.finger_qadr] = fingers / 2
+    if cup is not None:
+        d.qpos[ph.suction_qadr] = cup
     for pose in poses:
         p, mat = pose[0], pose[1]
         ok = pose[2] if len(pose) > 2 else allowed
