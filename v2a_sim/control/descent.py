@@ -26,6 +26,9 @@ MARGINS = (CHECK_MARGIN, CHECK_MARGIN / 2, 0.0)  # tried in turn: the roomiest p
 # pot: a yaw checked with 0.1 mm to spare met the pot's rim; one with 2.5 mm passed)
 CUP_OPENING = 0.03  # m: finger opening over a suction grasp: the 2.4 cm cup passes between the pads
 OFFSET_REACH = 0.3  # of an attach-grip part's length: how far along it an off-centre suction spot may be
+OFFSET_REACH_FAR = 0.42  # ... when no spot within OFFSET_REACH is clear at any margin: the wrist (link 6, 8.8 cm
+# off the flange axis on the robot's side, its underside about 17 cm above the tcp) passes over a 21 cm coffee maker
+# 6.6 cm from a spoon at every yaw and every elbow swivel of the nearly stretched arm; 6 cm along the spoon it does not
 
 
 def lower_at(rig, j: int, avoid) -> dict:
@@ -79,6 +82,9 @@ def lower_at(rig, j: int, avoid) -> dict:
                 yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, (margin,))
             if yaw is None:
                 yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin)
+        for margin in MARGINS:  # farther along the part, where the wrist no longer passes over a tall neighbour
+            if yaw is None:
+                yaw, c, z = _offset_spot(rig, j, avoid, c, z, descent, free, fingers, margin, OFFSET_REACH_FAR)
     if yaw is None:
         yaw = _reachable_yaw(rig, [path[-1], path[n_high]], geo.approach_yaws(ph, j, avoid)[0], free)
     mat = None
@@ -116,13 +122,14 @@ def _follow_checked(rig, j: int, checked, mat) -> None:
     rig.converge(pts[-1], rig.allowed(j))
 
 
-def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float) -> tuple:
+def _offset_spot(rig, j: int, avoid, c, z, descent, free: bool, fingers: float, margin: float,
+                 share: float = OFFSET_REACH) -> tuple:
     """(yaw, centre, tcp height) over the first flat patch along the part's long axis, nearest its
-    centre first and at most OFFSET_REACH of its length from it, whose descent checks clear; (None,
+    centre first and at most ``share`` of its length from it, whose descent checks clear; (None,
     c, z) when none is.  A knife beside a soda can: over its middle every yaw of the 5 cm wide hand
     met the can; 4.5 cm along the blade the hand passes beside it."""
     ph = rig.ph
-    reach = OFFSET_REACH * max(ph.scene.objects[j].bbox[:2])
+    reach = share * max(ph.scene.objects[j].bbox[:2])
     for xy, sz in geo.long_axis_spots(ph, j, reach):
         if np.linalg.norm(xy - c[:2]) < 0.01:
             continue  # the centre spot, already checked
@@ -204,6 +211,8 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     forbid = open_lid_geoms(rig.ph, j)
     if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin) != set():
         return False
+    if rig.ph.scene.objects[j].aff.grip == "attach" and not _cup_clear(rig, path[-1], mat, dont, fingers, margin):
+        return False
     if not sweep or not geo.straddles(rig.ph, j):
         return True
     # the fingers then close on the sides: what stands between a finger and the body is swept too
@@ -211,6 +220,21 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     end = rig.ik.solve(path[-1], mat, rig.q)
     end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
     return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin) == set()
+
+
+CUP_EXTENDED = 0.06  # m: grasp::attach runs the cup's slide out this far at the hover pose (its face 1.5 cm below the tcp)
+
+
+def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
+    """The suction cup run out at the hover pose (CUP_DESCENT above ``low``), as grasp::attach does, keeps
+    off what the lowering minds: the 2.4 cm cup reaches to the part's top and overhangs a fork's edge by
+    4 mm; the check with the cup retracted (its face 4.5 cm over the tcp) passed a fork 5 mm from a
+    chopping board whose top stands above the fork's, and the cup met the board."""
+    from . import ik as ik_mod
+    p = (low[0], low[1], low[2] + CUP_DESCENT)
+    end = rig.ik.solve(p, mat, rig.q)
+    end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
+    return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXTENDED) == set()
 
 
 def open_lid_geoms(ph, j: int) -> frozenset:
