@@ -88,12 +88,9 @@ def test_push_square_within_the_friction_cone(name, scene, targets, plan):
     assert 0.06 <= step["moved_m"][0] <= 0.14 and step["moved_m"][1] <= 0.03, step  # landed within 3 cm aside
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known gap (docs/control.md, kinematic checks): MuJoCo prunes pairs by each body's compiled margin "
-    "(0 for the arm), so a margin raised on the geoms alone is not applied; raising body_margin too "
-    "passes this test but was not kept (press_button's check then found no pose in 2 val boils)"))
 def test_check_margin_counts_a_near_miss_of_a_few_millimetres():
-    """3 mm over the toaster's first contact the 5 mm check margin counts a touch, 8 mm over it not."""
+    """3 mm over the toaster's first contact the 5 mm check margin counts a touch, 8 mm over it not
+    (the push's check raises the arm bodies' margins too: MuJoCo prunes pairs by them)."""
     from v2a_sim.control import push_pose
     from v2a_sim.control.physics import new
     from v2a_sim.control.rig import Rig
@@ -103,3 +100,22 @@ def test_check_margin_counts_a_near_miss_of_a_few_millimetres():
     hit = lambda z, m=0.0: push_pose._first_hit(rig, [((p[0], p[1], z), mat, frozenset())], margin=m) == 0  # noqa: E731
     z = next(z for z in np.arange(0.16, 0.08, -0.001) if hit(z))  # the highest tcp height that touches
     assert hit(z + 0.003, push_pose.CHECK_MARGIN) and not hit(z + 0.008, push_pose.CHECK_MARGIN)
+
+
+def test_travel_height_clears_the_tall_neighbours_under_the_way():
+    """The turn and the crossing to above the drop point go TRAVEL_CLEAR over the top (lid lever
+    included, above the bbox) of a tall neighbour within the hand's reach of the way; with the
+    neighbour moved far off the height stays as it was."""
+    import copy
+    from v2a_sim.control import push_pose
+    from v2a_sim.control.physics import new
+    objs = [copy.deepcopy(o) for o in CONE_SCENES[111][1:]]  # the pan and the purple kettle 28 cm from it
+    ph = new({"objects": objs})
+    c, k = ph.obj_pos(0)[:2], 1
+    top = push_pose._top(ph, k)
+    assert top > ph.obj_pos(k)[2] + ph.height[k] - 0.005  # its lid and lever count
+    near = ph.obj_pos(k)[:2] + np.array([0.0, 0.12])  # the hand 12 cm beside the kettle
+    assert push_pose.travel_z(ph, 0, near, c, 0.10, set()) == pytest.approx(top + push_pose.TRAVEL_CLEAR)
+    objs[1]["3d_coords"] = [0.25, -0.35, 0.0]
+    ph = new({"objects": objs})
+    assert push_pose.travel_z(ph, 0, c + np.array([0.0, 0.05]), c, 0.10, set()) == 0.10

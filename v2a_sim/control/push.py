@@ -17,7 +17,7 @@ import numpy as np
 from . import geometry as geo
 from . import ik as ik_mod
 from .moves import STEP, in_workspace
-from .push_pose import PUSH_GAP, Pose, _first_hit, _mat, _push_pose
+from .push_pose import CHECK_MARGIN, PUSH_GAP, Pose, _first_hit, _mat, _push_pose
 from .rig import PhysFail
 from .tipping import base_lever, slender
 
@@ -160,8 +160,9 @@ def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
     line = start + u * float((hand - start) @ u)
     cands = [((hand[0], hand[1], pose.z), _mat(_steer_yaw(pose.yaw, u, a), pose.tilt)),
              ((hand[0], hand[1], pose.z), pose.mat), ((line[0], line[1], pose.z), pose.mat)]
-    for p, mat in cands:
-        if _first_hit(rig, [(p, mat, allowed)]) == 1:
+    tries = [(c, m) for m in (CHECK_MARGIN, 0.0) for c in cands[:2]] + [(cands[2], CHECK_MARGIN)]
+    for (p, mat), m in tries:  # steered CHECK_MARGIN clear first (servo lag), then clear
+        if _first_hit(rig, [(p, mat, allowed)], margin=m) == 1:
             return p, mat
     return cands[-1]
 
@@ -210,6 +211,9 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     pose = _push_pose(rig, i, start, u, ride, allowed, zt)
     if not pose.clear:
         rig.notes.append("no push pose with a clear path; the one that goes farthest")
+    if pose.travel > zt + 1e-6:  # over a tall neighbour: up first (push_pose.travel_z)
+        zt = pose.travel
+        _rise(rig, zt, allowed)
     rig.yaw = pose.yaw
     ph.set_fingers(pose.fingers)
     rig.go(ph.tcp_pos(), pose.mat, allowed=allowed)  # turn and pitch up here, clear of the object

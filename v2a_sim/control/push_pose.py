@@ -9,6 +9,9 @@ farthest before its first touch. The last fallback starts the stroke CLOSE_IN ne
 hand body 1.5 cm farther from a tall neighbour behind it). Yaws within the friction cone of square to
 the push (``_cone``) are searched first through the centred and side ways in: a face slanted beyond it
 lets the object slide along the fingers (pot1, kettle1 and wine glasses left 4-4.4 cm aside at 45 deg).
+Within a stage the first group (way in) with a clear path gives the pose, roomy (CHECK_MARGIN, with
+the arm bodies' margins raised too, :mod:`.push_way`) before tight. The hand turns and crosses to the
+drop point TRAVEL_CLEAR over the tall neighbours near the way (``travel_z``) when a pose is clear so.
 """
 from __future__ import annotations
 
@@ -20,8 +23,8 @@ import numpy as np
 from . import geometry as geo
 from . import ik as ik_mod
 from .descent import CHECK_MARGIN
-from .kinematics import _POSE_DATA, raised_margins
 from .moves import STEP
+from .push_way import TRAVEL_CLEAR, _first_hit, _top, travel_z  # noqa: F401  (push, tests)
 from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height
 
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
@@ -53,6 +56,7 @@ class Pose(NamedTuple):
     start: np.ndarray | None = None  # where the stroke starts (behind the centre, or off it on the trailing face)
     fingers: float = 0.0  # half opening: 0 closed, else open round a handle the fingers straddle
     close: float = 0.0  # the stroke starts this much nearer the object than PUSH_GAP (a close-in way)
+    travel: float = 0.0  # the height the hand turns and crosses at to above the drop point (tcp z)
 
 
 def _push_yaws(ph, i: int, start, u, ride) -> list:
@@ -90,39 +94,6 @@ def _slant(yaw: float, across: float) -> float:
     """How far the fingers at ``yaw`` are off square to the push (across it or along it)."""
     d = abs((yaw - across + math.pi / 2) % math.pi - math.pi / 2)
     return min(d, math.pi / 2 - d)
-
-
-def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
-    """Index of the first of ``poses`` ((tcp point, orientation, allowed)) at which the arm would
-    touch an object outside that pose's allowed set (a kinematic check on a scratch copy of the
-    state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
-    len(poses) when the path is clear, -1 when a pose is out of reach.  ``margin``: near misses
-    closer than this count as touches (the arm's collision margins raised for the check only)."""
-    if margin > 0.0:
-        with raised_margins(rig.ph, margin):
-            return _first_hit(rig, poses, fingers)
-    import mujoco
-    ph = rig.ph
-    d = _POSE_DATA.get(ph)
-    if d is None:
-        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
-    q = np.asarray(rig.q, float)
-    d.qpos[:] = ph.data.qpos
-    d.qpos[ph.finger_qadr] = fingers
-    for k, (p, mat, ok) in enumerate(poses):
-        r = rig.ik.solve(p, mat, q)
-        if not r.ok:
-            r = rig.ik.solve(p, mat, ik_mod.REST)
-            if not r.ok:
-                return -1
-        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
-        for t in np.arange(1, n + 1) / n:
-            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
-            mujoco.mj_fwdPosition(ph.model, d)
-            if any(o not in ok for o in ph.arm_touches(d)):
-                return k
-        q = np.asarray(r.q, float)
-    return len(poses)
 
 
 def _approaches(ph, i: int, c, start, u) -> list:
@@ -217,22 +188,35 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
     across, cone = math.atan2(u[1], u[0]) + math.pi / 2, _cone(ph, i)
     square = [(g, [y for y in ys if _slant(y, across) <= cone], zs, f, cl) for g, ys, zs, f, cl in groups if not cl]
-    pose = _search(rig, i, square, u, p0, zt, allowed, zmax, tips, more)  # square within the friction cone first
-    if pose is not None and pose.clear:
+    stages = (square, groups, [(far, yaws, heights, 0.0, CLOSE_IN)])  # square within the friction cone first
+    high = travel_z(ph, i, p0, c, zt, ride, PUSH_GAP + max(DROPS))
+    pose = _stages(rig, i, stages, u, p0, high, allowed, zmax, tips, more)
+    if pose.clear or high <= zt:
         return pose
-    pose = _search(rig, i, groups, u, p0, zt, allowed, zmax, tips, more)
-    if pose.clear:
-        return pose
-    last = _search(rig, i, [(far, yaws, heights, 0.0, CLOSE_IN)], u, p0, zt, allowed, zmax, tips, more)
-    return last if last.clear else pose
+    low = _stages(rig, i, stages, u, p0, zt, allowed, zmax, tips, more)  # over the neighbours out of reach
+    return low if low.clear else pose
 
 
-def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more) -> Pose:
-    """The first candidate of ``groups`` whose path is clear by CHECK_MARGIN, else the first clear
-    one, else the one going farthest before a touch (the fallback ways in, ``more`` and the
-    close-in group, also try the hand leaning forward)."""
+def _stages(rig, i: int, stages, u, p0, zt: float, allowed, zmax, tips, more) -> Pose:
+    """The first pose of the first of ``stages`` with a clear one (clear by CHECK_MARGIN first), else
+    the one of the second stage (all ways in) going farthest; crossing at height zt."""
+    seen, found = {}, []  # a candidate tried in an earlier stage is not checked again
+    for g in stages:
+        roomy, tight, best = _search(rig, i, g, u, p0, zt, allowed, zmax, tips, more, seen)
+        if roomy is not None or tight is not None:  # clear by CHECK_MARGIN, else by less
+            return (roomy if roomy is not None else tight)._replace(travel=zt)
+        found.append(best)
+    return next(b[0] for b in (found[1], found[0], found[2]) if b is not None)._replace(travel=zt)
+
+
+def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, seen) -> tuple:
+    """(the first candidate of ``groups`` whose path is clear by CHECK_MARGIN or None, the first
+    clear one or None (of the first group with a clear one: a tight way in a group before a roomy one
+    in a later group; a slanted close-in face, roomier, slid a glass off it), (the one going farthest before a touch, how far) or None); the fallback ways
+    in, ``more`` and the close-in group, also try the hand leaning forward. ``seen``: the
+    candidates checked before (key -> (k, clear by the margin)), not checked again."""
     ph, free = rig.ph, allowed - {i}
-    best, best_k, tight = None, -2, None
+    best, tight = None, None
     for group, ys, zs, fingers, close in groups:
         for z in zs:
             for s, drop, via in group:
@@ -247,17 +231,24 @@ def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more) ->
                     if group is more or close:
                         tl = tl + _lean_tilts(ph, i, y, u, z, zmax)
                     for tilt in tl:
-                        mat = _mat(y, tilt)
-                        poses = [(p, mat, a) for p, a in path]
-                        k = _first_hit(rig, poses, fingers)
-                        if k == len(poses):
-                            pose = Pose(y, z, tilt, drop, mat, True, s, fingers, close)
-                            if _first_hit(rig, poses, fingers, CHECK_MARGIN) == k:
-                                return pose
+                        key = (round(y, 6), round(tilt, 6), round(z, 6), fingers, close, *np.round(s, 6), *np.round(drop, 6),
+                               *np.round(np.ravel(via), 6))
+                        if key not in seen:
+                            mat = _mat(y, tilt)
+                            poses = [(p, mat, a) for p, a in path]
+                            k = _first_hit(rig, poses, fingers)
+                            seen[key] = (k, len(poses), k == len(poses) and _first_hit(rig, poses, fingers, CHECK_MARGIN) == k)
+                        k, full, roomy = seen[key]
+                        pose = Pose(y, z, tilt, drop, _mat(y, tilt), k == full, s, fingers, close)
+                        if roomy:
+                            return pose, tight, best
+                        if k == full:
                             tight = tight or pose
-                        elif k > best_k:
-                            best, best_k = Pose(y, z, tilt, drop, mat, False, s, fingers, close), k
-    return tight or best
+                        elif best is None or k > best[1]:
+                            best = (pose, k)
+        if tight is not None:  # a clear way of this group before a roomier one of a later (clumsier) group
+            return None, tight, best
+    return None, tight, best
 
 
 def close_in(main, more, u) -> list:

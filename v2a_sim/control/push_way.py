@@ -1,0 +1,92 @@
+"""The push's kinematic check of a way in (``_first_hit``, with the arm's margins raised for real)
+and the height the hand turns and crosses at over tall neighbours (``travel_z``)."""
+from __future__ import annotations
+
+import math
+from contextlib import contextmanager
+
+import numpy as np
+
+from . import geometry as geo
+from . import ik as ik_mod
+from .kinematics import _POSE_DATA, raised_margins
+
+TRAVEL_CLEAR = 0.03  # the hand turns and crosses this far above the tops of the tall neighbours under its way
+# (a kettle's lid lever 17 cm up, beside a 12 cm wine glass, met the fingers turning 5 cm over the glass)
+
+
+def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
+    """Index of the first of ``poses`` ((tcp point, orientation, allowed)) at which the arm would
+    touch an object outside that pose's allowed set (a kinematic check on a scratch copy of the
+    state, the joint path between IK solutions sampled every 0.25 rad as the rig interpolates it);
+    len(poses) when the path is clear, -1 when a pose is out of reach.  ``margin``: near misses
+    closer than this count as touches (the arm's collision margins raised for the check only)."""
+    if margin > 0.0:
+        with _raised(rig.ph, margin):
+            return _first_hit(rig, poses, fingers)
+    import mujoco
+    ph = rig.ph
+    d = _POSE_DATA.get(ph)
+    if d is None:
+        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    q = np.asarray(rig.q, float)
+    d.qpos[:] = ph.data.qpos
+    d.qpos[ph.finger_qadr] = fingers
+    for k, (p, mat, ok) in enumerate(poses):
+        r = rig.ik.solve(p, mat, q)
+        if not r.ok:
+            r = rig.ik.solve(p, mat, ik_mod.REST)
+            if not r.ok:
+                return -1
+        n = max(1, int(math.ceil(float(np.max(np.abs(r.q - q))) / 0.25)))
+        for t in np.arange(1, n + 1) / n:
+            d.qpos[ph.arm_qadr] = q + (r.q - q) * t
+            mujoco.mj_fwdPosition(ph.model, d)
+            if any(o not in ok for o in ph.arm_touches(d)):
+                return k
+        q = np.asarray(r.q, float)
+    return len(poses)
+
+
+@contextmanager
+def _raised(ph, margin: float):
+    """:func:`kinematics.raised_margins` with the arm bodies' margins raised too: MuJoCo prunes
+    geom pairs by each body's compiled margin (0 for the arm), so raising the geoms' alone counts
+    no near miss (docs/control.md, kinematic checks); restored after the block."""
+    m = ph.model
+    bodies = np.unique(m.geom_bodyid[ph.arm_geom])
+    keep = m.body_margin[bodies].copy()
+    m.body_margin[bodies] = np.maximum(keep, margin)
+    try:
+        with raised_margins(ph, margin):
+            yield
+    finally:
+        m.body_margin[bodies] = keep
+
+
+def _top(ph, k: int) -> float:
+    """The highest point (world z) of object k's colliding geoms, its lid and levers included."""
+    m, d, top = ph.model, ph.data, 0.0
+    for g in np.nonzero((ph.owner == k) & (m.geom_contype != 0))[0]:
+        r = d.geom_xmat[g].reshape(3, 3)
+        top = max(top, float(d.geom_xpos[g, 2] + r[2] @ m.geom_aabb[g, :3] + np.abs(r[2]) @ m.geom_aabb[g, 3:]))
+    return top
+
+
+def travel_z(ph, i: int, p0, c, zt: float, ride, back: float = 0.09) -> float:
+    """The height for the turn and the crossing to above the drop point: zt, or TRAVEL_CLEAR over the
+    top of any other object within the hand's half length of the way from where the hand is to
+    object i, or of the drops (up to ``back`` behind its outline)."""
+    reach = geo.HAND_HALF_LEN + geo._radius_towards(ph, i, p0) + back + 0.02
+    z = zt
+    for k in range(ph.n):
+        if k == i or k in ride:
+            continue
+        pk = ph.obj_pos(k)[:2]
+        seg = c - p0
+        t = float(np.clip(np.dot(pk - p0, seg) / max(float(seg @ seg), 1e-9), 0.0, 1.0))
+        near = min(geo.footprint_gap_point(ph, k, p0 + seg * t) - geo.HAND_HALF_LEN,
+                   geo.footprint_gap_point(ph, k, c) - reach)
+        if near < 0.0:
+            z = max(z, _top(ph, k) + TRAVEL_CLEAR)
+    return z
