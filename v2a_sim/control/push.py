@@ -27,6 +27,10 @@ SPEED_SLENDER, NARROW_FOOT = 0.03, 0.02  # m/s in contact with a slender part wh
 # 43 at 6, 47 at 3)
 STROKE_SLOW_M, TIME_RESERVE_S = 0.13, 0.4  # the slow stroke's length and the time kept for the settle after it
 CENTRE_GAIN, CENTRE_MAX = 0.5, 0.004  # per closed-loop step: that share of the hand's offset, at most 4 mm
+GOAL_ALONG, GOAL_ASIDE, AT_M = 0.03, 0.015, 0.03  # ``_aim``: a step's start moved at most this far to the
+# last push's target, which must lie within AT_M (facts.AT_M: a push lands within 3 cm of its step)
+BACK_OFF_M, BACK_MAX_M = 0.015, 0.1  # after the stroke the hand backs off at least and at most this far
+LEANING_UP = math.cos(math.radians(3))  # ... unless upright with the object leaning on it more than this
 SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aimed)
 TIPPED_UP = 0.9  # the up axis' z below this (26 deg): fallen over, as fill's not_upright has it
 LOOK = 0.04  # steer at the push line this far ahead of the object
@@ -69,33 +73,34 @@ def _steer_yaw(yaw0: float, u, a) -> float:
     return yaw0 + max(-TURN_MAX, min(TURN_MAX, d))
 
 
-def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
+def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride, aim0) -> np.ndarray:
     """Closed loop: every SEG_S the object is read, and the hand moves on towards a point LOOK
     ahead on the push line with its face turned square to that aim (a flat face pushes along its
     normal: a drifted object is steered back) and moved across onto the line through the object's
     centre along that aim (a wine glass drifting aside slid off the face's end while the hand
     went on straight), the fingers' leading point on that line (``_lead_offset``), until the object
-    has gone one step or the hand its whole stroke (counted on from where the object first moved). The hand glides at a constant speed in contact (stop-and-go shoved light glasses
+    has gone one step from ``aim0`` (``_aim``) or the hand its whole stroke (counted on from where the object first moved). The hand glides at a constant speed in contact (stop-and-go shoved light glasses
     over)."""
     ph = rig.ph
-    n = np.array([-u[1], u[0]])
+    n, mat = np.array([-u[1], u[0]]), pose.mat
     hand = start + u * (PUSH_GAP - 0.012)
     e0 = float((start - c0) @ n)  # a stroke off the centre line keeps its offset
     rig.line([hand[0], hand[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
     ticks = max(1, int(round(SEG_S / ph.dt_tick)))
     left = math.inf if rig.budget_end is None else rig.budget_end - ph.sim_time - TIME_RESERVE_S
-    speed = _stroke_speed(ph, i, u, left)
+    speed, engaged = _stroke_speed(ph, i, u, left), False
     pts = geo.body_points(ph, i)
-    limit = STROKE_MAX
+    extra = max(0.0, float((aim0 - c0) @ u))  # the step's target lies this much farther than one step
+    limit = STROKE_MAX + extra
     reach = float(np.max(np.linalg.norm(pts[:, :2] - c0, axis=1))) if len(pts) else 0.05
     for k in range(40 if speed == SPEED_PUSH else max(1, int(min(left, 6.0) / SEG_S))):
         c = ph.obj_pos(i)[:2]
-        if limit == STROKE_MAX and float(np.linalg.norm(c - c0)) >= ENGAGED_M:
-            limit = max(STROKE_MAX, float((hand - start) @ u) + STROKE_ON)
-        if float((c - c0) @ u) >= STEP - 0.004 or float((hand - start) @ u) >= limit - 1e-9:
+        if not engaged and float(np.linalg.norm(c - c0)) >= ENGAGED_M:
+            engaged, limit = True, max(limit, float((hand - start) @ u) + STROKE_ON + extra)
+        if float((c - aim0) @ u) >= STEP - 0.004 or float((hand - start) @ u) >= limit - 1e-9:
             break
         _check_blocked(ph, i, ride)
-        a = u * LOOK - n * float((c - c0) @ n)
+        a = u * LOOK - n * float((c - aim0) @ n)
         a /= np.linalg.norm(a)
         m = np.array([-a[1], a[0]])
         lead = _lead_offset(ph, a, m, c, ph.obj_pos(i)[2] + ph.height[i], reach)
@@ -103,15 +108,50 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride) -> None:
         hand = hand - m * max(-CENTRE_MAX, min(CENTRE_MAX, CENTRE_GAIN * e))
         hand = hand + a * speed * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), limit) + n * float((hand - start) @ n)
-        p, mat = _steer_pose(rig, hand, start, u, a, pose, allowed)
+        p, m_next = _steer_pose(rig, hand, start, u, a, pose, allowed)
         hand = np.asarray(p[:2])
         try:
-            q = rig.solve(p, mat)
+            q = rig.solve(p, m_next)
         except PhysFail:  # out of the arm's reach: the push ends here, judged by how far the object went
             break
         _glide(rig, q, ticks, allowed)
+        mat = m_next
     ph.set_arm_ctrl(rig.q)
     _check_blocked(ph, i, ride)
+    return mat
+
+
+def _aim(rig, i: int, c0, u) -> np.ndarray:
+    """Where this step starts from: where the last push of object i meant to leave it (the engine's
+    position of it), moved at most GOAL_ALONG along u and GOAL_ASIDE across from its simulated
+    position c0, or c0 itself when that lies farther than AT_M off (something else moved it).
+    Each push lands within a few millimetres along and up to 2 cm aside of its own target; aimed
+    from its simulated start, the errors of a chain of pushes add up (a spoon pushed right, behind,
+    behind stood 2.7 cm nearer the workspace's edge than the engine had it, and the third push
+    would have left the workspace)."""
+    last = getattr(rig, "push_goals", {}).get(i)
+    if last is None or float(np.linalg.norm(np.asarray(last) - c0)) > AT_M:
+        return np.asarray(c0, float).copy()
+    n, off = np.array([-u[1], u[0]]), np.asarray(last) - c0
+    along = max(-GOAL_ALONG, min(GOAL_ALONG, float(off @ u)))
+    aside = max(-GOAL_ASIDE, min(GOAL_ASIDE, float(off @ n)))
+    return c0 + u * along + n * aside
+
+
+def _back_off(rig, i: int, u, c0, pose: Pose, mat, allowed) -> None:
+    """The hand backs off along the stroke it came by (clear: it just swept there) to where it came
+    down, relative to the object (at least BACK_OFF_M), so the rise neither starts in contact nor
+    swings a pitched hand, which it levels, into the object: beside a kettle it caught the lid's
+    thumb lever, lifted the kettle 3 cm and turned it, and the next push shoved it 3.5 cm back.
+    Not past the primitive's time. (Not called where an upright hand has an object leaning on it:
+    a mug pushed at its rim stood 14 degrees over, and let go it fell back onto its handle.)"""
+    ph = rig.ph
+    p = ph.tcp_pos()
+    back = float((p[:2] - ph.obj_pos(i)[:2]) @ u) - float((pose.drop - c0) @ u)
+    back = min(max(BACK_OFF_M, back), BACK_MAX_M)
+    if rig.budget_end is not None and ph.sim_time + back / SPEED_IN + 0.4 > rig.budget_end:
+        back = BACK_OFF_M
+    rig.line(p - np.array([u[0], u[1], 0.0]) * back, speed=SPEED_IN, allowed=allowed, step=0.03, mat=mat)
 
 
 def _stroke_speed(ph, i: int, u, left: float) -> float:
@@ -197,7 +237,8 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     c0, up0 = ph.obj_pos(i), ph.obj_up(i)
     if c0[2] > 0.01:
         raise PhysFail("not_on_table", f"object {i} does not stand on the table")
-    if not in_workspace(c0[:2] + STEP * u):
+    aim0 = _aim(rig, i, c0[:2], u)
+    if not in_workspace(aim0 + STEP * u):
         raise PhysFail("out_of_reach", f"pushing object {i} {d} leaves the workspace")
     rig.avoid = frozenset()
     ride = riders(ph, i)
@@ -218,7 +259,9 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     start = pose.start
     if abs(float((pose.drop - start) @ np.array([-u[1], u[0]]))) > 1e-6:  # from the side: in at push height (the checked way)
         rig.line([start[0], start[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
-    _stroke(rig, i, c0[:2], u, start - u * pose.close, pose, allowed, ride)  # a close-in start: the stroke as from PUSH_GAP
+    mat = _stroke(rig, i, c0[:2], u, start - u * pose.close, pose, allowed, ride, aim0)  # close-in: as from PUSH_GAP
+    if pose.tilt or ph.obj_up(i) >= LEANING_UP:
+        _back_off(rig, i, u, c0[:2], pose, mat, allowed)
     rig.tick(15, allowed)
     moved = ph.obj_pos(i)[:2] - c0[:2]
     along, side = float(moved @ u), float(abs(moved @ np.array([-u[1], u[0]])))
@@ -228,6 +271,9 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     if ph.obj_up(i) < min(TIPPED_UP, up0 - 0.05):  # slid, the spec says; one that fell over did not
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, ph.obj_up(i)))))
         raise PhysFail("push_failed", f"object {i} tipped over ({tilt:.0f} deg from upright) while pushed {d}")
+    if not hasattr(rig, "push_goals"):
+        rig.push_goals = {}
+    rig.push_goals[i] = tuple(aim0 + STEP * u)
     out = {"moved_m": [round(along, 4), round(side, 4)], "push": [round(math.degrees(pose.tilt)), round(pose.z, 4)]}
     if pose.fingers:
         out["straddle_m"] = round(2 * pose.fingers, 3)  # the fingers' opening round a handle
