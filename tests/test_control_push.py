@@ -178,3 +178,58 @@ def test_a_pushed_object_that_falls_over_is_a_failed_push(monkeypatch):
     monkeypatch.setattr(push, "_stroke", stroke)
     ok = rollout(ph, "push_dir", [0], {"direction": "left"}, ["move::0", "move::down", "move::left"])
     assert ok["physical"]["success"], ok["physical"]
+
+
+@pack_meshes
+def test_face_contact_meets_what_stands_out_above():
+    """A wine glass's bowl stands out over its stem: the fingers' face pitched 20 degrees with the
+    fingertips at the stem meets the bowl too, far above the fingertips, and that push is not tried
+    (it tipped the glass); a can's straight wall is met by the pitched fingertips; a pitched push at
+    the foot stays low."""
+    from v2a_sim.control import tipping
+    from v2a_sim.control.physics import new
+    u = np.array([1.0, 0.0])
+    ph = new(_scene("wine_glass1", 0.3))
+    z, t20 = 0.035, math.radians(20)
+    assert tipping.face_contact(ph, 0, u, z, t20) > tipping.contact_height(ph.height[0], z, t20) + 0.02
+    zmax = 0.75 * tipping.tip_height(ph, 0, u)
+    assert tipping.face_contact(ph, 0, u, tipping.Z_LOW_TILT, tipping.PUSH_TILT) < zmax
+    assert all(abs(t) != t20 for t in tipping._tilts(ph, 0, math.pi / 2, u, z, zmax))
+    ph = new(_scene("soda_can", 0.3))
+    low = tipping.contact_height(ph.height[0], z, tipping.PUSH_TILT)
+    assert low <= tipping.face_contact(ph, 0, u, z, tipping.PUSH_TILT) < low + 0.006
+
+
+@pytest.mark.slow
+def test_the_hand_backs_off_the_pushed_object():
+    """After a pitched stroke the hand is off the pushed face, behind the object's footprint, so the
+    rise after it, which levels the hand, does not drag the object (a kettle lifted 3 cm)."""
+    from v2a_sim.control import geometry as geo
+    from v2a_sim.control import push
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    ph = new(_scene("soda_can", 0.3))
+    out = rollout(ph, "push_dir", [0], {"direction": "front"}, ["move::0", "move::down", "move::front"])
+    assert out["physical"]["success"] and out["steps"][-1]["push"][0] != 0, out["physical"]
+    u = np.array([1.0, 0.0])
+    c, p = ph.obj_pos(0)[:2], ph.tcp_pos()[:2]
+    assert 0 not in ph.arm_touches()
+    assert float((c - p) @ u) >= geo._radius_towards(ph, 0, c - u) + 0.02  # where it came down: 3 cm behind
+
+
+def test_a_chain_of_pushes_aims_at_the_steps_not_at_the_drift():
+    """A push starts from where the last push of the object meant to leave it (the engine's position),
+    at most 3 cm along and 1.5 cm across from where it stands, and from where it stands when that
+    target lies more than 3 cm off (something else moved it) or there was none."""
+    from types import SimpleNamespace
+    from v2a_sim.control import push
+    u, c0 = np.array([-1.0, 0.0]), np.array([0.40, 0.10])
+    rig = SimpleNamespace()
+    assert np.allclose(push._aim(rig, 0, c0, u), c0)
+    rig.push_goals = {0: (0.41, 0.105)}  # the last push went 1 cm too far behind, 0.5 cm aside
+    assert np.allclose(push._aim(rig, 0, c0, u), (0.41, 0.105))
+    rig.push_goals = {0: (0.40, 0.125)}  # 2.5 cm aside: the step's line moves 1.5 cm
+    assert np.allclose(push._aim(rig, 0, c0, u), (0.40, 0.115))
+    rig.push_goals = {0: (0.44, 0.10)}  # 4 cm off: not the same push chain
+    assert np.allclose(push._aim(rig, 0, c0, u), c0)
+    assert np.allclose(push._aim(rig, 1, c0, u), c0)

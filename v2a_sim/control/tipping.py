@@ -9,6 +9,7 @@ the candidates, best first, that stay below the tipping height.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -22,6 +23,8 @@ Z_LOW_TILT = 0.0165  # ... with the hand pitched, whose pads' edges dip 4.5 mm l
 # scraped the table and wedged under a mug's foot, tipping it)
 THIN_M, Z_THIN = 0.005, 0.0097  # parts thinner than this are pushed with the pads 0.7 mm above the table
 BODY_DZ, TIP_DZ = 0.045, 0.009  # the hand body starts this far above the tcp; the fingertips end below it
+FACE_TIE, FACE_HALF, PROFILE_DZ = 0.0005, 0.025, 0.001  # face_contact: points this near the first one meet it
+# too; the hand's half width; the outline's height step
 
 
 def tip_height(ph, i: int, u) -> float:
@@ -66,6 +69,84 @@ def contact_height(h: float, z: float, tilt: float) -> float:
     return (max(z - TIP_DZ, 0.0) + min(h, z + BODY_DZ)) / 2.0
 
 
+def face_contact(ph, i: int, u, z: float, tilt: float) -> float:
+    """Where a pitched hand's face meets object i's outline pushed along u with the tcp at z: the
+    highest of the points that meet the face first (within FACE_TIE of the first), or
+    ``contact_height`` if that is higher (upright: ``contact_height``). A wine glass's bowl stands
+    out over its stem: the face pitched 20 degrees met the stem at 2.6 cm and the bowl at 7 cm at
+    once, and tipped it (the fingertips were taken for the contact). The face recedes with height
+    by tan(pitch); only the object's points within FACE_HALF of the push line count."""
+    h = ph.height[i]
+    low = contact_height(h, z, tilt)
+    if not tilt:  # upright: the fingers' and the body's vertical faces, as contact_height has them
+        return low
+    zp, back = _profile(ph, i, u)
+    tip = z - TIP_DZ
+    keep = zp >= tip
+    if not keep.any():
+        return low
+    zp, back = zp[keep], back[keep]
+    lead = back - (zp - tip) * math.tan(abs(tilt))  # how far ahead of the face's foot each point meets it
+    first = zp[lead >= lead.max() - FACE_TIE]
+    return max(low, float(first.max()))
+
+
+def _profile(ph, i: int, u) -> tuple:
+    """(heights, distances behind the centre along u) along object i's outline within FACE_HALF of
+    the push line, every PROFILE_DZ up each of its convex collision pieces: a piece's reach at a
+    height is at least the interpolation of its vertices' (a can's mesh has vertices only at its
+    rims). One pose search reads it many times: cached per Physics for the state it was read in."""
+    key = (getattr(ph, "time_steps", 0), i, round(float(u[0]), 9), round(float(u[1]), 9))
+    hit = _PROFILE.get(ph)
+    if hit is not None and hit[0] == key:
+        return hit[1]
+    zs, bs = [np.zeros(0)], [np.zeros(0)]
+    c, n = ph.obj_pos(i)[:2] if hasattr(ph, "data") else None, np.array([-u[1], u[0]])
+    for p in (_pieces(ph, i) if c is not None else []):
+        d = p[:, :2] - c
+        near = np.abs(d @ n) <= FACE_HALF
+        if near.sum() >= 2:
+            z, b = _upper(p[near, 2], -(d[near] @ np.asarray(u, float)))
+            zz = np.arange(z[0], z[-1] + 1e-9, PROFILE_DZ)
+            zs.append(zz)
+            bs.append(np.interp(zz, z, b))
+    out = (np.concatenate(zs), np.concatenate(bs))
+    _PROFILE[ph] = (key, out)
+    return out
+
+
+def _pieces(ph, i: int) -> list:
+    """World vertices of each of object i's own collision geoms (its lid and levers excluded), as
+    ``geometry.body_points`` reads them, one array per piece."""
+    m, d = ph.model, ph.data
+    out = []
+    for g in np.nonzero((ph.owner == i) & (m.geom_bodyid == ph.body_of[i]) & (m.geom_contype != 0))[0]:
+        if m.geom_type[g] == 7:
+            a, k = m.mesh_vertadr[m.geom_dataid[g]], m.mesh_vertnum[m.geom_dataid[g]]
+            v = m.mesh_vert[a:a + k]
+        else:
+            sz = m.geom_size[g] if m.geom_type[g] == 6 else np.array([m.geom_size[g][0]] * 2 + [m.geom_size[g][1]])
+            v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * sz
+        out.append(d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T)
+    return out
+
+
+def _upper(z, b) -> tuple:
+    """The upper hull of the points (z, b), by increasing z: a convex piece's reach b against height."""
+    o = np.lexsort((b, z))
+    hull = []
+    for p in zip(z[o].tolist(), b[o].tolist()):
+        while len(hull) >= 2 and ((hull[-1][0] - hull[-2][0]) * (p[1] - hull[-2][1])
+                                  - (hull[-1][1] - hull[-2][1]) * (p[0] - hull[-2][0])) >= 0:
+            hull.pop()
+        hull.append(p)
+    h = np.array(hull)
+    return h[:, 0], h[:, 1]
+
+
+_PROFILE = weakref.WeakKeyDictionary()
+
+
 def _push_tilt(yaw: float, u) -> float:
     """Pitch about the finger axis that points the fingertips along the push (0 when the fingers
     lie along it: the tilt would turn them sideways)."""
@@ -86,7 +167,7 @@ def _tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
     tall = h >= TALL_M and h >= TIP_RATIO * min(ph.scene.objects[i].bbox[:2])
     tilted = [math.copysign(t, sign) for t in TILTS] if sign else []
     order = tilted + [0.0] if tall else [0.0] + tilted
-    return [t for t in order if contact_height(h, z, t) <= zmax and (z >= Z_LOW_TILT - 1e-9 or not t)]
+    return [t for t in order if (z >= Z_LOW_TILT - 1e-9 or not t) and face_contact(ph, i, u, z, t) <= zmax]
 
 
 def _lean_tilts(ph, i: int, yaw: float, u, z: float, zmax: float) -> list:
