@@ -141,35 +141,31 @@ def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
 
 
 def test_the_flip_duration_bounds_every_joints_peak_speed():
-    """``held._half_turn_s`` makes the half turn's sweep (``Rig.sweep``: a smoothstep spread evenly
-    over the waypoints) peak at most FLIP_JOINT_SPEED on every joint, where one segment carries most
-    of a joint's travel too: the whole span alone read 4 and ran joint 5 at 5-7 rad/s (scissors
-    flung off the cup, test-0001120).  Replays the sweep's own interpolation on random paths."""
+    """``held._half_turn_s`` with the flip's ``by_travel`` sweep (``rig.sweep_path``, the sweep's own
+    interpolation) peaks at most FLIP_JOINT_SPEED on every joint of random paths where one segment
+    carries most of a joint's travel; the same duration spent evenly on the segments (the old sweep)
+    outruns it (joint 5 at 5-7 rad/s flung scissors off the cup, test-0001120)."""
     import numpy as np
 
     from v2a_sim.control import held
-    from v2a_sim.control.rig import smooth
+    from v2a_sim.control.rig import sweep_path
 
     class _Rig:
         grip = "attach"
     rng = np.random.default_rng(0)
-    worst_span_only = 0.0
+    worst_even = 0.0
     for trial in range(40):
         steps = rng.uniform(0.0, 0.3, size=(6, 7))
         steps[rng.integers(6), rng.integers(7)] = rng.uniform(0.5, 1.5)  # one long segment
         qs = np.vstack([np.zeros(7), np.cumsum(steps, axis=0)])
-        for dur, check in ((held._half_turn_s(_Rig, qs), True),
-                           (max(held.FLIP_HALF_S["attach"], 1.5 * float(np.max(qs[-1])) / held.FLIP_JOINT_SPEED), False)):
-            t = np.linspace(0.0, 1.0, 20001)
-            u = (len(qs) - 1) * smooth(t)
-            k = np.minimum(u.astype(int), len(qs) - 2)
-            path = qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]
-            peak = float(np.max(np.abs(np.diff(path, axis=0)))) / (dur / 20000)
-            if check:
+        dur, n = held._half_turn_s(_Rig, qs), 20000
+        for by_travel in (True, False):
+            peak = float(np.max(np.abs(np.diff(sweep_path(qs, n, by_travel)[:n + 1], axis=0)))) / (dur / n)
+            if by_travel:
                 assert peak <= held.FLIP_JOINT_SPEED * 1.01, (trial, peak)
             else:
-                worst_span_only = max(worst_span_only, peak)
-    assert worst_span_only > held.FLIP_JOINT_SPEED * 1.2  # the span alone did not bound it
+                worst_even = max(worst_even, peak)
+    assert worst_even > held.FLIP_JOINT_SPEED * 1.2  # spent evenly, the same duration did not bound it
 
 
 TEST_SCENE_117 = {"objects": [  # the paper preset's test scene 117 (scissors 5 sealed 3 cm off its centre)

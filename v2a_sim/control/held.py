@@ -91,7 +91,7 @@ def flip(rig, _=None) -> dict:
                 raise PhysFail("unreachable", f"the flip's pose at {math.degrees(tilt):.0f} deg is out of reach "
                                f"(residual {r.pos_err * 1000:.0f} mm)")
             qs.append(r.q)
-        for _ in rig.sweep(qs, _half_turn_s(rig, qs), rig.allowed()):
+        for _ in rig.sweep(qs, _half_turn_s(rig, qs), rig.allowed(), by_travel=True):
             least = min(least, ph.obj_up(i))
             if ph.obj_up(i) < 0.0:
                 spill(rig, i)
@@ -105,32 +105,15 @@ def flip(rig, _=None) -> dict:
 
 def _half_turn_s(rig, qs) -> float:
     """The half turn's duration: FLIP_HALF_S for the grip, longer where its fastest joint would
-    otherwise peak above FLIP_JOINT_SPEED (the smoothstep peaks at 1.5x its mean speed, as in
-    ``Rig.sweep_line``).  Where the wrist's IK chain swings a joint 3.7 rad in a half turn
-    (scissors sealed off-centre, val-0000432), 0.8 s asked 7 rad/s of it: the servos lagged, the
-    tcp swung 13 cm off its point, and the part was flung off the cup (at 0.9 s, 6 rad/s, too;
-    at 1.2 s it held).  The turning part hangs off the hand: the whole arm swinging under it
-    loads the grip far more than the wrist's turn."""
-    steps = np.abs(np.diff(np.asarray(qs), axis=0))
-    span = float(np.max(np.sum(steps, axis=0)))
-    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], 1.5 * span / FLIP_JOINT_SPEED,
-               _segment_peak(steps) / FLIP_JOINT_SPEED)
-
-
-def _segment_peak(steps) -> float:
-    """The fastest joint's peak speed x duration of ``Rig.sweep`` over waypoint steps ``steps``
-    (rows: one segment's |dq| per joint): the sweep spends equal shares of its smoothstep u(s) on
-    each segment, so segment k's joints move at |dq_k| x n x u'(s) over its stretch of s.  The whole
-    path's span reads the mean: where one segment carries most of a joint's travel (the wrist's last
-    30 degrees into the inverted pose, joint 5 1.03 of its 2.7 rad: scissors sealed 3 cm off their
-    centre, test-0001120), its joints ran at 5-7 rad/s in a 1 s half turn and flung the part off."""
-    n = len(steps)
-    s = np.linspace(0.0, 1.0, 401)
-    u, du = (3 - 2 * s) * s * s * n, 6 * s * (1 - s)  # u in segments, du/ds of the smoothstep
-    seg = np.minimum(u.astype(int), n - 1)
-    peak = np.zeros(n)
-    np.maximum.at(peak, seg, du)
-    return float(np.max(steps.max(axis=1) * n * peak))
+    otherwise peak above FLIP_JOINT_SPEED.  The sweep goes ``by_travel`` (each waypoint segment gets
+    time in proportion to its largest joint step), so no joint outruns 1.5 x the path's travel (the
+    sum of those steps) over the duration.  Where the wrist's IK chain swings a joint 3.7 rad in a
+    half turn (scissors sealed off-centre, val-0000432), 0.8 s asked 7 rad/s of it: the servos
+    lagged, the tcp swung 13 cm off its point, and the part was flung off the cup; spent evenly on
+    the segments, one carrying most of joint 5's travel ran it at 5-7 rad/s (test-0001120), and
+    bounding that by a longer half turn ran flips past the primitive's 6 s."""
+    travel = float(np.abs(np.diff(np.asarray(qs), axis=0)).max(axis=1).sum())
+    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], 1.5 * travel / FLIP_JOINT_SPEED)
 
 
 def _flip_axis(rig) -> str:
