@@ -148,7 +148,7 @@ def test_the_flip_duration_bounds_every_joints_peak_speed():
     import numpy as np
 
     from v2a_sim.control import held
-    from v2a_sim.control.rig import sweep_path
+    from v2a_sim.control.ik import sweep_path
 
     class _Rig:
         grip = "attach"

@@ -158,3 +158,23 @@ def _span(idx):
     idx = np.asarray(idx)
     a = int(idx[0])
     return slice(a, a + len(idx)) if np.array_equal(idx, np.arange(a, a + len(idx))) else idx
+
+
+def smooth(s):
+    """The smoothstep 3s^2 - 2s^3 (a float or an array of them)."""
+    return s * s * (3.0 - 2.0 * s)
+
+
+def sweep_path(qs, n: int, by_travel: bool = False):
+    """A sweep's joint targets at ticks 0..n+1: a smoothstep over the path, piecewise linear between
+    the waypoints ``qs``; spent evenly on each segment, or ``by_travel`` in proportion to its largest
+    joint step (so no joint outruns 1.5 x travel / duration: spent evenly, a segment carrying most of
+    a joint's travel ran it several times faster, 5-7 rad/s in a flip's 1 s half turn)."""
+    s, m = smooth(np.arange(0, n + 2) / n).clip(0, 1), len(qs) - 1
+    if by_travel:
+        cum = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(qs, axis=0)).max(axis=1) + 1e-12)])
+        u = np.interp(s * cum[-1], cum, np.arange(m + 1.0))
+    else:
+        u = m * s
+    k = np.minimum(u.astype(int), m - 1)
+    return qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]

@@ -17,6 +17,7 @@ import numpy as np
 
 from . import ik as ik_mod
 from .physics import Physics
+from .ik import smooth, sweep_path
 
 TIME_LIMIT_S = 6.0  # simulated seconds per primitive
 TRAVEL_Z = 0.30  # tcp height for travel (above every catalogue object)
@@ -33,26 +34,6 @@ class PhysFail(Exception):
     def __init__(self, code: str, message: str):
         super().__init__(message)
         self.code, self.message = code, message
-
-
-def smooth(s):
-    """The smoothstep 3s^2 - 2s^3 (a float or an array of them)."""
-    return s * s * (3.0 - 2.0 * s)
-
-
-def sweep_path(qs, n: int, by_travel: bool = False):
-    """A sweep's joint targets at ticks 0..n+1: a smoothstep over the path, piecewise linear between
-    the waypoints ``qs``; spent evenly on each segment, or ``by_travel`` in proportion to its largest
-    joint step (so no joint outruns 1.5 x travel / duration: spent evenly, a segment carrying most of
-    a joint's travel ran it several times faster, 5-7 rad/s in a flip's 1 s half turn)."""
-    s, m = smooth(np.arange(0, n + 2) / n).clip(0, 1), len(qs) - 1
-    if by_travel:
-        cum = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(qs, axis=0)).max(axis=1) + 1e-12)])
-        u = np.interp(s * cum[-1], cum, np.arange(m + 1.0))
-    else:
-        u = m * s
-    k = np.minimum(u.astype(int), m - 1)
-    return qs[k] + (qs[k + 1] - qs[k]) * (u - k)[:, None]
 
 
 class Rig:
@@ -221,11 +202,10 @@ class Rig:
         self.converge(pos, allowed, watch)
 
     def sweep(self, qs, duration: float, allowed=frozenset(), by_travel: bool = False):
-        """One smooth joint motion through the waypoints ``qs`` (qs[0] the current target): a
-        smoothstep over the whole path, piecewise linear between waypoints, led by the servos' lag;
-        yields after every tick.  A chain of separate stop-and-go moves jerked held objects loose."""
-        ph = self.ph
-        qs = np.asarray(qs, float)
+        """One smooth joint motion through the waypoints ``qs`` (qs[0] the current target), as
+        :func:`sweep_path`, led by the servos' lag; yields after every tick.  A chain of separate
+        stop-and-go moves jerked held objects loose."""
+        ph, qs = self.ph, np.asarray(qs, float)
         n = max(1, int(round(duration / ph.dt_tick)))
         path = sweep_path(qs, n, by_travel)
         vel = np.gradient(path, ph.dt_tick, axis=0)
