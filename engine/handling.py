@@ -38,7 +38,7 @@ def release(w: World, s: State, _=None) -> State:
         return _land(w, s, h, -1, s.facts | {("shattered", h)}, arm=POINT)
     if j >= 0:
         rel = _placement(w, s, h, j, dropped=not s.down)
-        if rel == "inside" and w.aff[h].fragile and w.falls_in(h, j) > w.safe_drop:
+        if rel == "inside" and w.shatters_in(h, j):
             return _land(w, s, h, -1, s.facts | {("shattered", h)}, arm=POINT)
         return _land(w, s, h, j, s.facts | {(rel, h, j)}, arm=j)
     if not s.down:

@@ -132,7 +132,7 @@ def _put_in_reason(w: World, a: int, b: int):
         return f"object {b} is not a container"
     if not w.fits(a, b):
         return f"object {a} does not fit into object {b}"
-    if w.aff[a].fragile and w.falls_in(a, b) > w.safe_drop:
+    if w.shatters_in(a, b):
         return (f"object {a} is fragile and would fall {w.falls_in(a, b) * 100:.0f} cm into object {b} "
                 "(the fingers holding it do not pass the opening)")
     return None

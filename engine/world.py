@@ -126,6 +126,10 @@ class World:
             return 0.0
         return max(0.0, self.aff[j].depth - ez)
 
+    def shatters_in(self, i: int, j: int) -> bool:
+        """Object i, fragile, let go lowered into container j falls farther than it survives."""
+        return self.aff[i].fragile and self.falls_in(i, j) > self.safe_drop
+
     def fits_under_lid(self, i: int, j: int) -> bool:
         return self.ext[i][2] <= self.aff[j].depth
 

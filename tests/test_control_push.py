@@ -224,7 +224,7 @@ def test_a_chain_of_pushes_aims_at_the_steps_not_at_the_drift():
     from types import SimpleNamespace
     from v2a_sim.control import push
     u, c0 = np.array([-1.0, 0.0]), np.array([0.40, 0.10])
-    rig = SimpleNamespace()
+    rig = SimpleNamespace(push_goals={})  # as Rig.reset leaves it
     assert np.allclose(push._aim(rig, 0, c0, u), c0)
     rig.push_goals = {0: (0.41, 0.105)}  # the last push went 1 cm too far behind, 0.5 cm aside
     assert np.allclose(push._aim(rig, 0, c0, u), (0.41, 0.105))

@@ -14,6 +14,8 @@ from .hands import _lowered_empty
 from .moves import controller
 from .rig import PhysFail
 
+POUR_ABOVE_RIM = 0.04  # m: the tcp over the cavity's rim while the liquid is poured in
+
 
 def spill(rig, i: int) -> None:
     """The liquid column leaves a container whose opening faces down."""
@@ -91,9 +93,9 @@ def fill(rig, _=None) -> dict:
     if ph.liquid_mass(i) > 0:
         raise PhysFail("already_filled", f"object {i} is already full")
     c, r, _, rim = geo.cavity(ph, i)
-    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + 0.04)], allowed=rig.allowed(i))
+    rig.line([*ph.tcp_pos()[:2], max(ph.tcp_pos()[2], rim + POUR_ABOVE_RIM)], allowed=rig.allowed(i))
     from .lid_pose import reachable_turn  # lid hook: a mug 28 cm from the robot base was 6 mm out of reach at one yaw
-    reachable_turn(rig, [c[0], c[1], rim + 0.04], rig.allowed(i))
+    reachable_turn(rig, [c[0], c[1], rim + POUR_ABOVE_RIM], rig.allowed(i))
     z, yaw = _pour_pose(rig, i, c, rim)
     if yaw != rig.yaw:
         rig.turn(yaw, allowed=rig.allowed(i), exact=True)
@@ -105,15 +107,12 @@ def fill(rig, _=None) -> dict:
     return {"liquid_g": round(ph.liquid_mass(i) * 1000, 1)}
 
 
-POUR_ABOVE_RIM = 0.04  # m: the tcp over the cavity's rim while the liquid is poured in
-
-
 def _pour_pose(rig, i: int, c, rim: float) -> tuple:
     """(tcp height, finger yaw) over the cavity centre ``c`` for pouring: the lowest of POUR_ABOVE_RIM
     over the rim up to where the hand is, in 1 cm steps, at the hand's yaw, else along the hinge, whose
     way there keeps the arm off object i's own open lid and the other objects (a kettle's lid standing
     at its stop was pushed by the hand coming down over the cavity: the 2.4 kg kettle tipped over and
-    spilled); the hand's pose as the hand is when none is."""
+    spilled); POUR_ABOVE_RIM over the rim at the hand's yaw when none is."""
     import numpy as np
     from . import ik as ik_mod
     from .descent import open_lid_geoms

@@ -129,7 +129,7 @@ def _aim(rig, i: int, c0, u) -> np.ndarray:
     from its simulated start, the errors of a chain of pushes add up (a spoon pushed right, behind,
     behind stood 2.7 cm nearer the workspace's edge than the engine had it, and the third push
     would have left the workspace)."""
-    last = getattr(rig, "push_goals", {}).get(i)
+    last = rig.push_goals.get(i)
     if last is None or float(np.linalg.norm(np.asarray(last) - c0)) > AT_M:
         return np.asarray(c0, float).copy()
     n, off = np.array([-u[1], u[0]]), np.asarray(last) - c0
@@ -275,8 +275,6 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     if ph.obj_up(i) < min(TIPPED_UP, up0 - 0.05):  # slid, the spec says; one that fell over did not
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, ph.obj_up(i)))))
         raise PhysFail("push_failed", f"object {i} tipped over ({tilt:.0f} deg from upright) while pushed {d}")
-    if not hasattr(rig, "push_goals"):
-        rig.push_goals = {}
     rig.push_goals[i] = tuple(aim0 + STEP * u)
     out = {"moved_m": [round(along, 4), round(side, 4)], "push": [round(math.degrees(pose.tilt)), round(pose.z, 4)]}
     if pose.fingers:

@@ -62,6 +62,7 @@ class Rig:
         self.start = [ph.obj_pos(i) for i in range(ph.n)]
         self.max_lift = [0.0] * ph.n
         self.measurements = {}
+        self.push_goals = {}  # object -> where the last push of it meant to leave it (push._aim)
         self.notes = []
         self.fragile = [i for i in range(ph.n) if ph.scene.objects[i].aff.fragile]
         self._vel = [[0.0, 0.0, 0.0] for _ in self.fragile]  # their velocities at the last tick
