@@ -218,13 +218,12 @@ def long_axis_spots(ph, i: int, reach: float, step: float = 0.015) -> list:
     return out
 
 
-def body_points(ph, i: int, z_min: float = -1.0) -> np.ndarray:
-    """World points of object i's own collision geoms (mesh vertices; box and cylinder corners)
-    at or above height ``z_min``, from the simulated pose (its lid and levers excluded)."""
+def body_pieces(ph, i: int) -> list:
+    """World points of each of object i's own collision geoms (mesh vertices; box and cylinder
+    corners), one array per geom, from the simulated pose (its lid and levers excluded)."""
     m, d = ph.model, ph.data
-    root = ph.body_of[i]
     out = []
-    for g in np.nonzero((ph.owner == i) & (m.geom_bodyid == root) & (m.geom_contype != 0))[0]:
+    for g in np.nonzero((ph.owner == i) & (m.geom_bodyid == ph.body_of[i]) & (m.geom_contype != 0))[0]:
         if m.geom_type[g] == 7:  # mesh
             a, n = m.mesh_vertadr[m.geom_dataid[g]], m.mesh_vertnum[m.geom_dataid[g]]
             v = m.mesh_vert[a:a + n]
@@ -233,6 +232,12 @@ def body_points(ph, i: int, z_min: float = -1.0) -> np.ndarray:
             sz = s if m.geom_type[g] == 6 else np.array([s[0], s[0], s[1]])
             v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * sz
         out.append(d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T)
+    return out
+
+
+def body_points(ph, i: int, z_min: float = -1.0) -> np.ndarray:
+    """:func:`body_pieces` together, at or above height ``z_min``."""
+    out = body_pieces(ph, i)
     if not out:
         return np.zeros((0, 3))
     p = np.concatenate(out)

@@ -102,7 +102,7 @@ def _profile(ph, i: int, u) -> tuple:
         return hit[1]
     zs, bs = [np.zeros(0)], [np.zeros(0)]
     c, n = ph.obj_pos(i)[:2] if hasattr(ph, "data") else None, np.array([-u[1], u[0]])
-    for p in (_pieces(ph, i) if c is not None else []):
+    for p in (geo.body_pieces(ph, i) if c is not None else []):
         d = p[:, :2] - c
         near = np.abs(d @ n) <= FACE_HALF
         if near.sum() >= 2:
@@ -112,22 +112,6 @@ def _profile(ph, i: int, u) -> tuple:
             bs.append(np.interp(zz, z, b))
     out = (np.concatenate(zs), np.concatenate(bs))
     _PROFILE[ph] = (key, out)
-    return out
-
-
-def _pieces(ph, i: int) -> list:
-    """World vertices of each of object i's own collision geoms (its lid and levers excluded), as
-    ``geometry.body_points`` reads them, one array per piece."""
-    m, d = ph.model, ph.data
-    out = []
-    for g in np.nonzero((ph.owner == i) & (m.geom_bodyid == ph.body_of[i]) & (m.geom_contype != 0))[0]:
-        if m.geom_type[g] == 7:
-            a, k = m.mesh_vertadr[m.geom_dataid[g]], m.mesh_vertnum[m.geom_dataid[g]]
-            v = m.mesh_vert[a:a + k]
-        else:
-            sz = m.geom_size[g] if m.geom_type[g] == 6 else np.array([m.geom_size[g][0]] * 2 + [m.geom_size[g][1]])
-            v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * sz
-        out.append(d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T)
     return out
 
 
