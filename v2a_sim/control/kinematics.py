@@ -13,17 +13,22 @@ _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kine
 
 
 @contextmanager
-def raised_margins(ph, margin: float):
-    """The arm's collision margins raised to at least ``margin`` inside the block, restored after it
-    (meant to make a kinematic check count near misses as touches; not applied: MuJoCo prunes pairs by
-    the bodies' compiled margins, 0 for the arm; docs/control.md, kinematic checks)."""
+def raised_margins(ph, margin: float, bodies: bool = False):
+    """The arm's collision margins raised to at least ``margin`` inside the block, restored after it,
+    so a kinematic check counts near misses as touches.  MuJoCo prunes pairs by the bodies' compiled
+    margins first (0 for the arm), so the geoms' alone count nothing: ``bodies`` raises the arm
+    bodies' margins too (the push's check does; docs/control.md, kinematic checks)."""
     m, arm = ph.model, ph.arm_geom
     keep = m.geom_margin[arm].copy()
+    ids = np.unique(m.geom_bodyid[arm]) if bodies else np.zeros(0, int)
+    keep_b = m.body_margin[ids].copy()
     m.geom_margin[arm] = np.maximum(keep, margin)
+    m.body_margin[ids] = np.maximum(keep_b, margin)
     try:
         yield
     finally:
         m.geom_margin[arm] = keep
+        m.body_margin[ids] = keep_b
 
 
 def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0,

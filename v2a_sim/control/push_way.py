@@ -3,7 +3,6 @@ and the height the hand turns and crosses at over tall neighbours (``travel_z``)
 from __future__ import annotations
 
 import math
-from contextlib import contextmanager
 
 import numpy as np
 
@@ -22,7 +21,7 @@ def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
     len(poses) when the path is clear, -1 when a pose is out of reach.  ``margin``: near misses
     closer than this count as touches (the arm's collision margins raised for the check only)."""
     if margin > 0.0:
-        with _raised(rig.ph, margin):
+        with raised_margins(rig.ph, margin, bodies=True):
             return _first_hit(rig, poses, fingers)
     import mujoco
     ph = rig.ph
@@ -46,22 +45,6 @@ def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
                 return k
         q = np.asarray(r.q, float)
     return len(poses)
-
-
-@contextmanager
-def _raised(ph, margin: float):
-    """:func:`kinematics.raised_margins` with the arm bodies' margins raised too: MuJoCo prunes
-    geom pairs by each body's compiled margin (0 for the arm), so raising the geoms' alone counts
-    no near miss (docs/control.md, kinematic checks); restored after the block."""
-    m = ph.model
-    bodies = np.unique(m.geom_bodyid[ph.arm_geom])
-    keep = m.body_margin[bodies].copy()
-    m.body_margin[bodies] = np.maximum(keep, margin)
-    try:
-        with raised_margins(ph, margin):
-            yield
-    finally:
-        m.body_margin[bodies] = keep
 
 
 def _top(ph, k: int) -> float:
