@@ -10,6 +10,7 @@ import numpy as np
 
 from . import geometry as geo
 from .kinematics import path_hits
+from .physics import CUP_EXT_M
 
 HOVER = 0.015  # fingertips above an object's top when not straddling it
 CUP_DESCENT = 0.012  # m: how far below the hover pose the kinematic check follows the suction cup's descent
@@ -222,9 +223,6 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin) == set()
 
 
-CUP_EXTENDED = 0.06  # m: grasp::attach runs the cup's slide out this far at the hover pose (its face 1.5 cm below the tcp)
-
-
 def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
     """The suction cup run out at the hover pose (CUP_DESCENT above ``low``), as grasp::attach does, keeps
     off what the lowering minds: the 2.4 cm cup reaches to the part's top and overhangs a fork's edge by
@@ -234,7 +232,7 @@ def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
     p = (low[0], low[1], low[2] + CUP_DESCENT)
     end = rig.ik.solve(p, mat, rig.q)
     end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
-    return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXTENDED) == set()
+    return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXT_M) == set()
 
 
 def open_lid_geoms(ph, j: int) -> frozenset:

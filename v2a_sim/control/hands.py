@@ -21,7 +21,7 @@ from . import geometry as geo
 from . import ik as ik_mod
 from .moves import controller, rise
 from .place import goes_into
-from .physics import G
+from .physics import CUP_EXT_M, G
 from .physics_setup import FINGER_CLOSE
 from .rig import PhysFail
 from ..sim.suction import SUCTION_N
@@ -98,7 +98,7 @@ def grasp(rig, grip: str) -> dict:
         _reapproach(rig, i)
     rig.grip = grip
     if grip == "attach":
-        ph.set_suction(0.06, on=False)
+        ph.set_suction(CUP_EXT_M, on=False)
         rig.tick(8, rig.allowed(i))
         p = ph.tcp_pos()
         for k in range(1, 16):  # guarded descent until the cup meets the surface
@@ -109,12 +109,12 @@ def grasp(rig, grip: str) -> dict:
         weight = G * ph.scene.objects[i].aff.mass_g / 1000.0
         weak = max(4.0, 8.0 * weight)
         hold = min(SUCTION_N, max(weak, HOLD_X * weight))
-        ph.set_suction(0.06, on=True, force=weak)
+        ph.set_suction(CUP_EXT_M, on=True, force=weak)
         rig.tick(15, rig.allowed(i))
         for k in range(1, HOLD_RAMP + 1):  # sealed and settled: the pump runs up to its full hold
             if not ph.cup_touches(i):
                 break
-            ph.set_suction(0.06, on=True, force=weak + (hold - weak) * k / HOLD_RAMP)
+            ph.set_suction(CUP_EXT_M, on=True, force=weak + (hold - weak) * k / HOLD_RAMP)
             rig.tick(1, rig.allowed(i))
         if not ph.cup_touches(i):
             ph.set_suction(0.0, on=False)

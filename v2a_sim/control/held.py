@@ -16,12 +16,12 @@ from . import ik as ik_mod
 from .appliances import spill
 from .hands import _holding_up
 from .moves import check_held, controller
-from .rig import PhysFail
+from .rig import HELD_JOINT_SPEED, PhysFail
 
 FLIP_HALF_S = {"attach": 0.8, "fingers": 1.5}  # s per half turn (over and back)
 FLIP_SAG = 0.01  # m: the half turn's kinematic check also 1 cm lower
 FLIP_TRIES = 16  # reachable flip poses tried for one whose path is clear of the other objects
-FLIP_JOINT_SPEED = 4.0  # rad/s: the peak of the half turn's fastest joint (travel's JOINT_SPEED is 6)
+FLIP_JOINT_SPEED = HELD_JOINT_SPEED  # rad/s: the peak of the half turn's fastest joint (travel's JOINT_SPEED is 6)
 
 
 @controller("shake")

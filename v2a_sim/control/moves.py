@@ -16,7 +16,7 @@ from engine.scene import DIRECTIONS
 
 from .descent import lower_at
 from .place import lower_held
-from .rig import HOME, POINT, PhysFail
+from .rig import HELD_JOINT_SPEED, HOME, POINT, PhysFail
 
 CONTROLLERS: dict = {}
 _K = catalogue.load().constants
@@ -28,7 +28,6 @@ QUARTER_FIRST = (0.0, math.pi / 2, -math.pi / 2, math.pi)
 # the fingers are symmetric under a half turn about the vertical: for the empty hand and for a part
 # between the pads (its footprint unchanged) a half turn is tried before a quarter
 HALF_FIRST = (0.0, math.pi, math.pi / 2, -math.pi / 2)
-HELD_TURN_SPEED = 4.0  # rad/s: the fastest joint's peak while a finger-held part turns with the hand (flip's FLIP_JOINT_SPEED)
 
 
 def controller(op: str):
@@ -134,7 +133,7 @@ def _turning_sweep(rig, pos, speed: float, allowed) -> bool:
             span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
             rig.notes.append(f"the hand turned {math.degrees(dyaw):+.0f} deg on the way to reach the destination; "
                              f"object {rig.held} turned with it")
-            for _ in rig.sweep(qs, max(1.5 * dist / speed, 1.5 * span / HELD_TURN_SPEED, 0.024), allowed):
+            for _ in rig.sweep(qs, max(1.5 * dist / speed, 1.5 * span / HELD_JOINT_SPEED, 0.024), allowed):
                 pass
             rig.yaw = rig.yaw + dyaw
             rig.tick(2, allowed)

@@ -24,6 +24,7 @@ from .contacts import Contacts
 from .physics_setup import FINGER_CLOSE, resolve_ids, tune
 
 G = 9.81
+CUP_EXT_M = 0.06  # m: the suction cup's slide fully out (its face 1.5 cm below the tcp)
 SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per tick)
 _FRACS = tuple((k + 1) / SUBSTEPS for k in range(SUBSTEPS))
 
@@ -171,7 +172,7 @@ class Physics(Contacts):
 
     def set_suction(self, extend: float, on: bool, force: float = suction.SUCTION_N) -> None:
         """Cup extension (m) and vacuum; ``force`` is the regulated pull (N, at most the cup's 36 N)."""
-        self.data.ctrl[self.suction_ext] = float(np.clip(extend, 0.0, 0.06))
+        self.data.ctrl[self.suction_ext] = float(np.clip(extend, 0.0, CUP_EXT_M))
         self.suction_force = float(min(force, suction.SUCTION_N))
         if self.suction_on and not on:
             vacuum.apply(self.model, self.data, False, 0.0)

@@ -24,6 +24,7 @@ TRAVEL_Z = 0.30  # tcp height for travel (above every catalogue object)
 SPEED = 1.2  # m/s of the tcp on free travel
 SLOW = 0.5  # m/s near objects
 JOINT_SPEED = 6.0  # rad/s of the fastest joint in a move
+HELD_JOINT_SPEED = 4.0  # rad/s: the fastest joint while a held part turns with the hand (flip, held travel)
 LEAD_CAP = 0.5  # at most this share of a move's own span as velocity feed-forward
 SWEEP_STEP = 0.02  # m between the IK waypoints of a smooth line (sweep_line)
 HOME, POINT = -1, -2
