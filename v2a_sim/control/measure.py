@@ -28,11 +28,7 @@ def weight(rig) -> dict:
     i = _holding_up(rig)
     ph = rig.ph
     rig.tick(40, rig.allowed())
-    fs = []
-    for _ in range(20):
-        rig.tick(1, rig.allowed())
-        fs.append(ph.wrist_force())
-    f = np.mean(fs, axis=0) - rig.tare
+    f = _still_force(rig, 20) - rig.tare
     est, true = float(np.linalg.norm(f)) / G, ph.obj_mass(i)
     err = abs(est - true) / true
     check_held(rig, "weighing")
@@ -41,6 +37,19 @@ def weight(rig) -> dict:
         raise PhysFail("bad_measurement", f"weight read {est * 1000:.0f} g, true {true * 1000:.0f} g")
     rig.events.append(("measured", "weight", i))
     return {"grams": round(est * 1000, 1), "true_grams": round(true * 1000, 1)}
+
+
+def _still_force(rig, ticks: int) -> np.ndarray:
+    """The wrist force averaged over every physics step of ``ticks`` still ticks.  The pads' contact
+    on a rim-held glass bowl rings at the 2 ms step's Nyquist rate, in phase with the 8 ms tick:
+    read at tick ends, bowl1 weighed 302 g for 280 g (test-0003532); over every step 280 g."""
+    ph, fs = rig.ph, []
+    ph.probe = lambda: fs.append(ph.wrist_force())
+    try:
+        rig.tick(ticks, rig.allowed())
+    finally:
+        ph.probe = None
+    return np.mean(fs, axis=0)
 
 
 SQUEEZE_N = (3.0, 5.0, 7.0, 9.0, 11.0, 13.0)  # the squeeze's force steps (N per finger, under CRUSH_N)

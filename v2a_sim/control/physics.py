@@ -29,20 +29,28 @@ SUBSTEPS = 4  # physics steps per control tick (ctrl and contacts read once per 
 _FRACS = tuple((k + 1) / SUBSTEPS for k in range(SUBSTEPS))
 
 
-def advance(m, d, arm, prev) -> np.ndarray:
+def advance(m, d, arm, prev, probe=None) -> np.ndarray:
     """One control tick: SUBSTEPS physics steps with the arm servos' targets ramped linearly from
     ``prev`` (the last tick's) to the ones now in ``d.ctrl[arm]``, as a servo drive interpolates
     its set-points; returns the new targets.  Held flat, each tick's target step kicked the hand
     and a held glass crept along the pads until squeezed out.  The rollout benchmark's replay
-    calls this too, so it replays the same motion."""
+    calls this too, so it replays the same motion.  ``probe`` (or None) is called after every
+    physics step: a read-out sampled once a tick aliases what rings at the tick's rate."""
     new = d.ctrl[arm].copy()
     if np.array_equal(new, prev):
-        mujoco.mj_step(m, d, nstep=SUBSTEPS)
+        if probe is None:
+            mujoco.mj_step(m, d, nstep=SUBSTEPS)
+        else:
+            for _ in _FRACS:
+                mujoco.mj_step(m, d)
+                probe()
         return new
     step = new - prev
     for f in _FRACS:
         d.ctrl[arm] = prev + step * f
         mujoco.mj_step(m, d)
+        if probe is not None:
+            probe()
     d.ctrl[arm] = new
     return new
 
@@ -65,6 +73,7 @@ class Physics(Contacts):
         self._qvel = self.data.qvel  # live views (MjData's buffers never move): no new array object a tick
         self.xpos_z = self.data.xpos[:, 2]
         self.ctrl_log = None  # a list to record each tick's controls (benchmarks replay them)
+        self.probe = None  # a callable run after every physics step (measure::weight's wrist read-out)
         self.n = len(twin.objects)
         resolve_ids(self, m)
         self.reset()
@@ -104,7 +113,7 @@ class Physics(Contacts):
                 vacuum.apply(m, d, True, self.suction_force)
             if self.ctrl_log is not None:
                 self._record()
-            self.ctrl_prev = advance(m, d, self._arm_ctrl, self.ctrl_prev)
+            self.ctrl_prev = advance(m, d, self._arm_ctrl, self.ctrl_prev, self.probe)
         self.time_steps += SUBSTEPS * ticks
         return self.finite()
 
