@@ -21,6 +21,10 @@ from .rig import HELD_JOINT_SPEED, PhysFail
 FLIP_HALF_S = {"attach": 0.8, "fingers": 1.5}  # s per half turn (over and back)
 FLIP_SAG = 0.01  # m: the half turn's kinematic check also 1 cm lower
 FLIP_TRIES = 16  # reachable flip poses tried for one whose path is clear of the other objects
+# m: a flip pose clear by this much is taken before one clear only by a hair: the inverted wrist swung
+# 1-2 cm off the checked path (servo lag of a 1.5 s half turn) and met a coffee maker's top that a
+# check with no margin passed (test-0005490); raised on the arm bodies too, so MuJoCo counts it
+FLIP_MARGIN = 0.01
 FLIP_JOINT_SPEED = HELD_JOINT_SPEED  # rad/s: the peak of the half turn's fastest joint (travel's JOINT_SPEED is 6)
 
 
@@ -132,7 +136,7 @@ def _flip_plan(rig, tilts, over: int) -> tuple:
     """
     ph = rig.ph
     p0 = ph.tcp_pos()
-    shifts, found = [np.zeros(3)], []
+    shifts, found, bare = [np.zeros(3)], [], None
     if over < 0:
         toward = np.array([0.45, 0.0]) - p0[:2]
         n = float(np.linalg.norm(toward))
@@ -152,19 +156,25 @@ def _flip_plan(rig, tilts, over: int) -> tuple:
                     p, yaw = p1 + [0, 0, dz], rig.yaw + dyaw
                     if _reachable(rig, p, tilts, sign, yaw):
                         found.append((p, sign, yaw))
-                        if _flip_clear(rig, p0, p, tilts, sign, yaw):
+                        if _flip_clear(rig, p0, p, tilts, sign, yaw, FLIP_MARGIN):
                             return found[-1]
+                        if bare is None and _flip_clear(rig, p0, p, tilts, sign, yaw):
+                            bare = found[-1]
                         if len(found) >= FLIP_TRIES:
-                            return found[0]
+                            return bare or found[0]
     if found:
-        return found[0]
+        return bare or found[0]
     raise PhysFail("unreachable", f"no pose near {np.round(p0, 2).tolist()} allows a wrist half turn")
 
 
-def _flip_clear(rig, p0, p, tilts, sign, yaw) -> bool:
+def _flip_clear(rig, p0, p, tilts, sign, yaw, margin: float = 0.0) -> bool:
     """The rise to ``p``, the turn to ``yaw`` and the half turn keep every link off the other
-    objects (a kinematic check of the IK path; the held object itself is not checked)."""
-    from .kinematics import path_hits
+    objects (a kinematic check of the IK path; the held object itself is not checked), by
+    ``margin`` (the arm's geom and body margins raised for the check)."""
+    from .kinematics import path_hits, raised_margins
+    if margin > 0.0:
+        with raised_margins(rig.ph, margin, bodies=True):
+            return _flip_clear(rig, p0, p, tilts, sign, yaw)
     down = ik_mod.down_mat(rig.yaw)
     poses = [(p0 + (p - p0) * t, down) for t in (0.5, 1.0)] + [(p, ik_mod.down_mat(yaw))]
     poses += [(p, ik_mod.down_mat(yaw, sign * t, _flip_axis(rig))) for t in tilts]
