@@ -28,6 +28,7 @@ QUARTER_FIRST = (0.0, math.pi / 2, -math.pi / 2, math.pi)
 # the fingers are symmetric under a half turn about the vertical: for the empty hand and for a part
 # between the pads (its footprint unchanged) a half turn is tried before a quarter
 HALF_FIRST = (0.0, math.pi, math.pi / 2, -math.pi / 2)
+REACH_LEANS = (0.05, -0.05, 0.1, -0.1, 0.15, -0.15, 0.2, -0.2)  # rad: a lean of the hand where pointing down is out of reach
 
 
 def controller(op: str):
@@ -104,7 +105,7 @@ def travel(rig, xy, allowed) -> None:
             rig.sweep_line([xy[0], xy[1], z], speed, allowed, tol=0.008)
     else:
         rig.yaw = _reachable_travel_yaw(rig, [xy[0], xy[1], z], HALF_FIRST if rig.held < 0 else QUARTER_FIRST)
-        rig.go([xy[0], xy[1], z], speed=speed, allowed=allowed, tol=0.008)
+        rig.go([xy[0], xy[1], z], mat=_reach_lean(rig, [xy[0], xy[1], z]), speed=speed, allowed=allowed, tol=0.008)
     rig.xy = tuple(xy)
 
 
@@ -160,6 +161,24 @@ def _reachable_travel_yaw(rig, pos, turns=QUARTER_FIRST) -> float:
     return rig.yaw
 
 
+def _reach_lean(rig, pos):
+    """None where the pointing-down hand reaches ``pos`` at its yaw, else the least lean that does.
+
+    Pointing down, the arm reaches x 0.73 at y -0.28 and nothing at y -0.40 at travel height, inside
+    the engine's workspace rectangle: scissors on the cup 2.2 cm off their centre, carried one step
+    front to x 0.753, were out of reach (test-0006847); leaning the hand 0.05-0.2 rad reaches it."""
+    from . import ik as ik_mod
+    if getattr(rig, "continuous", False) or rig.reaches(pos, ik_mod.down_mat(rig.yaw)):
+        return None
+    for tilt in REACH_LEANS:
+        for axis in ("x", "y"):
+            mat = ik_mod.down_mat(rig.yaw, tilt, axis)
+            if rig.reaches(pos, mat):
+                rig.notes.append(f"the hand leans {tilt:+.2f} rad about its {axis} axis to reach {np.round(pos, 3).tolist()}")
+                return mat
+    return None
+
+
 # ---------------------------------------------------------------- avoid / travel
 @controller("avoid")
 def avoid(rig, i: int) -> dict:
@@ -186,10 +205,14 @@ def move_dir(rig, d: str) -> dict:
     if rig.lowered():
         from .push import push
         return push(rig, d, u)
-    xy = np.asarray(rig.ph.tcp_pos()[:2]) + STEP * u
-    if not in_workspace(xy):
+    # the workspace bounds the hand's point, which move::i set over object i's centre; the tcp sits off
+    # it by the grasp (a suction spot 2.2 cm along scissors, a rim grip 4 cm off a bowl), so the point is
+    # the controller's commanded one (rig.xy) and the tcp moves one step from where it is
+    point = np.asarray(rig.xy, float) + STEP * u
+    if not in_workspace(point):
         raise PhysFail("out_of_reach", f"one step {d} leaves the arm's workspace")
-    travel(rig, xy, rig.allowed())
+    travel(rig, np.asarray(rig.ph.tcp_pos()[:2]) + STEP * u, rig.allowed())
+    rig.xy = tuple(point)
     check_held(rig, "travel")
     rig.where, rig.avoid = POINT, frozenset()
     return {"tcp": np.round(rig.ph.tcp_pos(), 3).tolist()}
