@@ -186,3 +186,42 @@ def test_scissors_sealed_off_centre_stay_on_the_cup_in_a_flip():
     out = rollout(new(TEST_SCENE_117), "check_other_side", [5], {}, "move::5 move::down grasp::attach move::up flip")
     assert out["physical"]["success"], out["physical"]
     assert out["steps"][-1]["least_up"] < -0.9
+
+
+TEST_SCENE_577 = {"objects": [
+    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.4771, -0.32, 0.0], "orientation": [-0.659688, 0.0, 0.0, 0.75154], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
+    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized", "material": "ceramic", "colour": "white", "3d_coords": [0.5926, 0.0002, 0.0], "orientation": [-0.567808, 0.0, 0.0, 0.823161], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6, "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
+    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3697, -0.0953, 0.0], "orientation": [0.962219, 0.0, 0.0, 0.272278], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False}]}  # the paper preset's test scene 577 (catalogue v4)
+
+
+@pytest.mark.slow
+def test_a_flip_keeps_the_wrist_a_margin_off_a_tall_neighbour():
+    """Test scene 577: glass2 flipped 25 cm from coffee_maker1's centre.  The first reachable pose
+    passed the kinematic check with no margin, and the inverted wrist (link6), a little off its
+    checked path, met the coffee maker's top (a strict ``touched`` before ``held.FLIP_MARGIN``)."""
+    from v2a_sim.control.rollout import rollout
+    out = rollout(new(TEST_SCENE_577), "empty", [0], {}, "move::0 move::down grasp::soft move::up flip")
+    assert out["physical"]["success"], out["physical"]
+
+
+TEST_SCENE_720 = {"objects": [
+    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large", "material": "metal", "colour": "metallic", "3d_coords": [0.5555, -0.021, 0.0], "orientation": [0.546942, 0.0, 0.0, 0.837171], "bbox": [0.20418, 0.16488, 0.11076], "scale_factor": 0.6, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.6307, -0.2641, 0.0], "orientation": [0.235294, 0.0, 0.0, 0.971924], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3597, -0.2268, 0.0], "orientation": [0.096579, 0.0, 0.0, 0.995325], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
+    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized", "material": "metal", "colour": "metallic", "3d_coords": [0.4226, 0.221, 0.0], "orientation": [0.963479, 0.0, 0.0, 0.267784], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}]}  # the paper preset's test scene 720 (catalogue v4)
+
+
+@pytest.mark.slow
+def test_a_carried_step_is_bounded_at_the_hands_point_and_reached_leaning():
+    """Test scene 720: scissors1 sealed 2.2 cm off its centre and carried one step front, to x 0.73
+    by the engine's hand point (its centre), x 0.753 by the tcp: out of the engine's workspace read
+    at the tcp, and out of the pointing-down hand's reach at travel height (a strict ``out_of_reach``,
+    then ``unreachable``).  Read at the hand's commanded point and reached with the hand leaning,
+    the step is done; a second step front leaves the workspace physically as symbolically."""
+    from v2a_sim.control.rollout import rollout
+    plan = "move::1 move::down grasp::attach move::up move::front"
+    out = rollout(new(TEST_SCENE_720), "pick_up_move_dir", [1], {"direction": "front"}, plan)
+    assert out["physical"]["success"], out["physical"]
+    out = rollout(new(TEST_SCENE_720), "pick_up_move_dir", [1], {"direction": "front"}, plan + " move::front")
+    assert out["symbolic"]["error"] == "out_of_reach"
+    assert out["physical"]["error"] == "out_of_reach", out["physical"]

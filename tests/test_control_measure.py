@@ -11,6 +11,7 @@ pytest.importorskip("mujoco")
 
 from test_control_grasp import _run, scene  # noqa: E402
 
+from v2a_sim.control.physics import new  # noqa: E402
 from v2a_sim.sim import meshes  # noqa: E402
 
 
@@ -56,3 +57,33 @@ def test_stiffness_reads_the_stiffer_material_higher(inst, soft, hard):
         assert r["physical"]["success"], r["physical"]
         got.append(next(s["stiffness"] for s in r["steps"] if "stiffness" in s))
     assert 0 < got[0] < got[1], got
+
+
+TEST_SCENE_371 = {"objects": [
+    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.2998, 0.0478, 0.0], "orientation": [0.979335, 0.0, 0.0, 0.202247], "bbox": [0.03924, 0.03852, 0.07074], "scale_factor": 0.6, "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
+    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid", "size": "large", "material": "plastic", "colour": "brown", "3d_coords": [0.503, 0.071, 0.0], "orientation": [0.276748, 0.0, 0.0, 0.960943], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6, "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
+    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.4082, -0.1691, 0.0], "orientation": [0.159755, 0.0, 0.0, 0.987157], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
+    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.6189, 0.2234, 0.0], "orientation": [0.80116, 0.0, 0.0, 0.598451], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True}]}  # the paper preset's test scene 371 (catalogue v4)
+
+
+@pytest.mark.slow
+def test_weight_is_read_over_every_physics_step():
+    """The rim pinch on the glass bowl1 rings at the 2 ms step's Nyquist rate, in phase with the
+    8 ms control tick: the wrist force read at tick ends weighed it 302 g for 280 g (7.9 %,
+    test-0003532); averaged over every physics step of the hold it reads within 1 %.  The probe
+    that samples the steps leaves the motion as it was: the same seed gives the same state."""
+    import numpy as np
+
+    from v2a_sim.control.rollout import rollout
+    plan = "move::3 move::down grasp::soft move::up measure::weight"
+    out = rollout(new(TEST_SCENE_371), "measure_weight", [3], {}, plan)
+    assert out["physical"]["success"], out["physical"]
+    got = out["steps"][-1]
+    assert abs(got["grams"] - got["true_grams"]) < 0.01 * got["true_grams"], got
+    a, b = new(TEST_SCENE_371), new(TEST_SCENE_371)
+    seen = []
+    b.probe = lambda: seen.append(b.sim_time)
+    a.step(25)
+    b.step(25)
+    assert len(seen) == 25 * 4
+    assert np.array_equal(a.snapshot(), b.snapshot())
