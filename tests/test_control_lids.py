@@ -202,3 +202,24 @@ def test_fill_after_open_keeps_off_the_standing_lid(mode, x, y, yaw):
     v, steps, _ = physical(ph, "move::0 move::down open fill", "fill", [0], {})
     assert v.success, (v, steps[-1])
     assert ph.lid_angle(0) > objects.LID_OPEN_RAD - 0.05 and ph.obj_up(0) > 0.99 and ph.liquid_mass(0) > 0
+
+
+@pytest.mark.parametrize("angle", [1.45, 1.2])
+def test_close_finishes_a_lid_already_falling_shut(monkeypatch, angle):
+    """A lid knocked off its stop past the vertical (a part lowered in rocked the pot) falls shut while
+    close's hand comes round: close waits for it, never pushes the shut lid's tab the opening way
+    (which ran past the 6 s limit), and ends with it closed."""
+    from v2a_sim.control import registry
+    close = registry.CONTROLLERS["close"]
+
+    def knocked(rig, arg=None):
+        ph = rig.ph
+        ph.data.qpos[ph.lid_qadr[0]] = angle
+        mujoco.mj_forward(ph.model, ph.data)
+        return close(rig, arg)
+    monkeypatch.setitem(registry.CONTROLLERS, "close", knocked)
+    ph = new(scene("pot1", yaw=0.3), "procedural")
+    v, steps, _ = physical(ph, CYCLE, "open", [0], {})
+    assert v.error is None, (v, steps[-1])
+    assert ph.lid_angle(0) < lid_pose.CLOSED_RAD
+    assert steps[-1]["sim_s"] < 4.0

@@ -74,13 +74,15 @@ def _setup(rig, i: int, z: float, yaw: float | None = None):
     return allowed, ik_mod.down_mat(rig.yaw)
 
 
-def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float:
+def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float, sign: float) -> float:
     """The rod to ``target(lid, a)`` (a point DEPTH inside the face it pushes) with ``a`` ramped towards
     ``goal`` by STEP_RAD a step, never more than ``lag`` ahead of the measured hinge angle: the rod
-    slides along the face as it presses, and its friction helps turn the lid.  Returns the angle."""
+    slides along the face as it presses, and its friction helps turn the lid.  ``sign``: the way it
+    turns the lid (+1 opening, -1 closing), fixed by the primitive: a lid that fell shut while the
+    hand came round reads below CLOSE_GOAL, and a direction taken from the angle then pushed the
+    tab of the shut lid open for 60 steps (the primitive ran past 6 s).  Returns the angle."""
     ph = rig.ph
     th = ph.lid_angle(i)
-    sign = 1.0 if goal > th else -1.0
     a = th
     start, best = ph.obj_pos(i)[:2], sign * th
     ph.set_arm_stiffness(COMPLIANCE)  # DEPTH then presses with about 1 N, not the stiff arm's 30
@@ -160,7 +162,7 @@ def push_open(rig, i: int) -> float:
     rig.go([over[0], over[1], high], mat, allowed=allowed)
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
     th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side, mat) - [0.0, 0.0, DEPTH],
-                 mat, allowed, LAG)
+                 mat, allowed, LAG, 1.0)
     rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
     # off the lever: straight up, else also 2 cm away from the robot's base (a hand pitched over a
@@ -175,34 +177,65 @@ def push_open(rig, i: int) -> float:
 
 def push_closed(rig, i: int) -> float:
     """The fingertips behind the leaning lid's tab tip push it back over the vertical to CLOSE_GOAL;
-    the lid falls shut on the (damped) hinge."""
+    the lid falls shut on the (damped) hinge.  A lid already past the vertical and falling (a part
+    lowered in knocked it off its stop) is not pushed: the hand waits for it."""
     ph = rig.ph
     yaw0 = rig.yaw
     lid = lid_of(ph, i)
-    th0 = ph.lid_angle(i)
-    w = lid.thick + lid.tab_h
+    th = ph.lid_angle(i)
     high = over_lid(lid)
+    if _falling_shut(ph, i):
+        allowed = rig.allowed(i, *inside(ph, i))
+    else:
+        allowed, th = _push_back(rig, i, lid, high)
+    _settle(rig, i, allowed)
+    _hover(rig, i, allowed, high, yaw0)
+    return th
+
+
+def _falling_shut(ph, i: int) -> bool:
+    """The lid below CLOSE_GOAL, or past the vertical towards shut and turning that way."""
+    th = ph.lid_angle(i)
+    return th <= CLOSE_GOAL or (th < math.pi / 2 and _hinge_vel(ph, i) < -0.05)
+
+
+def _hinge_vel(ph, i: int) -> float:
+    m = ph.model
+    return float(ph.data.qvel[m.jnt_dofadr[m.joint(ph.twin.objects[i].lid_hinge).id]])
+
+
+def _push_back(rig, i: int, lid: Lid, high: float) -> tuple:
+    """(allowed, pushed angle): the rod comes down behind the tab's tip and pushes it to CLOSE_GOAL,
+    then backs off; when the lid falls shut while the hand turns to its yaw, it stops there."""
+    ph = rig.ph
+    w = lid.thick + lid.tab_h
 
     def target(lid, a):  # the rod's pushing face DEPTH into the tab's tip face, its bottom 8 mm below
         t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w - DEPTH)
         return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
+    th0 = ph.lid_angle(i)
     start = target(lid, th0) - 0.015 * lid.ex
     yaw0_ = ph.obj_yaw(i) + math.pi / 2
     over = _over_start(rig, lid, th0, start, high, yaw0_)
     yaw = reachable_yaw(rig, yaw0_, [start, target(lid, CLOSE_GOAL), [*start[:2], over]])
     allowed, mat = _setup(rig, i, high, yaw)
+    if _falling_shut(ph, i):
+        return allowed, ph.lid_angle(i)
     rig.go([start[0], start[1], over], mat, allowed=allowed)
     rig.line(start, allowed=allowed, step=0.04, mat=mat)
-    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG)
+    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG, -1.0)
     p = ph.tcp_pos()
     rig.line(p - 0.03 * lid.ex + [0.0, 0.0, 0.02], allowed=allowed, step=0.05, mat=mat)  # back off; it falls
-    for _ in range(SETTLE_STEPS):  # until the lid is down and still
+    return allowed, th
+
+
+def _settle(rig, i: int, allowed) -> None:
+    """Wait (at most SETTLE_STEPS x 4 ticks) until the lid is down and still."""
+    ph = rig.ph
+    for _ in range(SETTLE_STEPS):
         rig.tick(4, allowed)
-        if ph.lid_angle(i) < CLOSED_RAD and abs(ph.data.qvel[ph.model.jnt_dofadr[ph.model.joint(
-                ph.twin.objects[i].lid_hinge).id]]) < 0.05:
+        if ph.lid_angle(i) < CLOSED_RAD and abs(_hinge_vel(ph, i)) < 0.05:
             break
-    _hover(rig, i, allowed, high, yaw0)
-    return th
 
 
 def _over_start(rig, lid: Lid, th: float, start, high: float, yaw: float) -> float:
