@@ -223,3 +223,26 @@ def test_close_finishes_a_lid_already_falling_shut(monkeypatch, angle):
     assert v.error is None, (v, steps[-1])
     assert ph.lid_angle(0) < lid_pose.CLOSED_RAD
     assert steps[-1]["sim_s"] < 4.0
+
+
+def _yaw(w, z):
+    return 2.0 * math.atan2(z, w)
+
+
+def test_open_with_the_far_lever_in_a_neighbour_and_the_near_one_by_the_base():
+    """A pot whose far lever stands in the wine glass beside it (the levers meet only the arm) and whose
+    near lever is 23 cm from the robot base: only the hand turned 60 degrees over the near lever tip
+    and pitched along its fingers presses it clear of the glass, in reach, off the rising lid."""
+    rec = scene("pot1", 1, 0.354, -0.0417, _yaw(0.849019, 0.528362), extra=[("wine_glass1", 0, 0.4081, -0.1514)])
+    v, steps, _ = physical(new(rec, "procedural"), "move::0 avoid::1 move::down open", "open", [0], {})
+    assert v.success, (v, steps[-1])
+
+
+def test_open_rises_off_a_lever_by_the_base_where_straight_up_is_out_of_reach():
+    """Pitched over a food box's lever 24 cm from the robot base, the hand cannot rise straight up (a
+    waypoint 12 mm out of reach): it first moves across, a way checked clear of the standing lid."""
+    rec = scene("food_box1", 0, 0.3337, 0.0853, _yaw(-0.831757, 0.55514))
+    toaster = CAT.instances["toaster1"]["variants"][0]  # its neighbour turns move::down's yaw to -0.52
+    rec["objects"].append(make_object(CAT, "toaster1", toaster, random.Random(0), 0.4925, 0.1643, 1.885))
+    v, steps, _ = physical(new(rec, "procedural"), "move::0 move::down open", "open", [0], {})
+    assert v.success, (v, steps[-1])

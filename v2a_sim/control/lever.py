@@ -16,12 +16,18 @@ from .lid_pose import Lid, OPEN_GOAL, inside, lever_tip, reachable_yaw, reaches,
 
 TURN_RAD = math.pi / 6  # rad the hand may turn off the lid's axis over the lever tip (its 20 cm away from a neighbour)
 TILT_RAD = 0.35  # rad the hand may lean about its fingers when pressing a lever (the wrist out beside the lid)
+# last resort: the hand turned 60 degrees over the tip and pitched along its fingers, one end up: the
+# hand's 20 cm then leaves the lever beside the rising lid, not along it (a pot's far lever stood
+# in a wine glass beside it, its near one 23 cm from the robot base: every other pose either met
+# the glass, was out of reach, or swept the hand body into the rising lid at 0.6-0.9 rad)
+WIDE_TURN_RAD, WIDE_PITCHES = math.pi / 3, (0.4, -0.4, 0.6, -0.6)
 # (lean, axis, turn) of the hand pressing a lever, in the order tried: upright; leaning about the fingers
 # (the wrist out beside a tall lid); pitched along them (one end of the 20 cm hand up over a neighbour's
 # top edge); turned over the lever tip; both
 LEAN_CANDIDATES = ((0.0, "y", 0.0), (TILT_RAD, "y", 0.0), (-TILT_RAD, "y", 0.0),
                    *((p, "x", 0.0) for p in (0.15, -0.15, 0.3, -0.3, 0.45, -0.45)),
-                   *((t, "y", u) for u in (TURN_RAD, -TURN_RAD) for t in (0.0, TILT_RAD, -TILT_RAD)))
+                   *((t, "y", u) for u in (TURN_RAD, -TURN_RAD) for t in (0.0, TILT_RAD, -TILT_RAD)),
+                   *((p, "x", u) for u in (WIDE_TURN_RAD, -WIDE_TURN_RAD) for p in WIDE_PITCHES))
 
 
 def _lever_and_yaw(rig, i: int, lid: Lid, high: float) -> tuple:

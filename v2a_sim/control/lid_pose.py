@@ -23,6 +23,7 @@ ROD_LONG = 0.017  # half length of the closed finger pair along the closing axis
 LEVER_OVERLAP = 0.010  # the fingertips reach this far past the lever tip, towards the hinge
 TIP_BELOW_TCP = 0.009  # fingertips below the tcp
 CLEAR = 0.03  # the rod's clearance above the lid and tab when it moves over them
+RISE_STEP = 0.06  # m between the IK waypoints of the rise off a lid back over the object
 LID_MARGIN_M = 0.012  # m: what a kinematic check keeps the arm off an open lid (open_lid_margin)
 
 
@@ -151,9 +152,42 @@ def reaches(rig, points, mat) -> bool:
     return True
 
 
-def first_reachable(rig, points, mats) -> int:
-    """Index of the first orientation of ``mats`` that :func:`reaches` ``points``; 0 when none does."""
-    return next((k for k, mat in enumerate(mats) if reaches(rig, points, mat)), 0)
+def rise_from(rig, i: int, p, c, high: float, mats, allowed) -> tuple:
+    """(index into ``mats``, where the rise starts): straight up from ``p`` in the first orientation IK
+    reaches all the way (every waypoint of the line, as ``rig.line`` solves them) and over the object;
+    else first 3 or 6 cm across at this height (away from the robot's base, from the hinge's middle, or
+    between the two), a way checked clear of the other objects and the standing lid (pitched over a
+    food box's lever 24 cm from the base, the hand could not rise straight: both ends reached, a
+    waypoint 5 cm up was 12 mm out; 3 cm out from the base met the lid); else (0, p) as it is."""
+    from .descent import open_lid_geoms
+    from .kinematics import path_hits
+    top = [c[0], c[1], high]
+    up = [*waypoints(p, [p[0], p[1], max(p[2], high)], RISE_STEP), top]
+    k = next((k for k, mat in enumerate(mats) if reaches(rig, up, mat)), None)
+    if k is not None:
+        return k, p
+    for q in rise_starts(p, lid_of(rig.ph, i).hinge):
+        pts = [*waypoints(p, q, 0.03), *waypoints(q, [q[0], q[1], max(q[2], high)], RISE_STEP), top]
+        for k, mat in enumerate(mats):
+            if path_hits(rig, [(p, mats[0]), *((x, mat) for x in pts)], allowed, fingers=0.0,
+                         forbid=open_lid_geoms(rig.ph, i)) == set():
+                return k, q
+    return 0, p
+
+
+def rise_starts(p, hinge) -> list:
+    """Points 3 and 6 cm from ``p`` (the hand over a lever) away from the robot's base, away from the
+    hinge's middle (the lever's side of the lid), and between the two."""
+    unit = (lambda v: v / max(float(np.linalg.norm(v)), 1e-6))
+    out, away = unit(np.array([p[0], p[1], 0.0])), unit(np.array([p[0] - hinge[0], p[1] - hinge[1], 0.0]))
+    return [p + d * v for v in (out, away, unit(out + away)) for d in (0.03, 0.06)]
+
+
+def waypoints(a, b, step: float) -> list:
+    """The IK waypoints of ``rig.line`` from ``a`` to ``b``."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    n = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
+    return [a + (b - a) * k / n for k in range(1, n + 1)]
 
 
 def reachable_turn(rig, point, allowed) -> None:

@@ -36,8 +36,9 @@ from . import ik as ik_mod
 from .hands import _lowered_empty
 from .descent import HOVER
 from .lever import _lever_and_yaw
-from .lid_pose import (CLEAR, CLOSED_RAD, CLOSE_GOAL, OPEN_GOAL, OPEN_RAD, TIP_BELOW_TCP, Lid, first_reachable,
-                       inside, lid_of, lid_point, over_lid, reachable_yaw, reaches, rod_on_lever, rod_tcp, turn_to)
+from .lid_pose import (CLEAR, CLOSED_RAD, CLOSE_GOAL, OPEN_GOAL, OPEN_RAD, RISE_STEP, TIP_BELOW_TCP, Lid,
+                       inside, lid_of, lid_point, over_lid, reachable_yaw, reaches, rise_from, rod_on_lever,
+                       rod_tcp, turn_to)
 from .moves import controller
 from .rig import PhysFail
 
@@ -118,12 +119,15 @@ def _hover(rig, i: int, allowed, high: float, yaw: float, mat=None) -> None:
     mat = ik_mod.down_mat(rig.yaw) if mat is None else mat  # a tilted hand rises tilted, then turns upright
     # else upright, at either yaw: a hand pitched over a lever near the robot base could not rise
     # tilted (7 mm short), and one over a kettle at 34 cm not at the yaw it pressed at
-    pts = [[p[0], p[1], max(p[2], high)], [c[0], c[1], high]]
-    k = first_reachable(rig, pts, [mat, ik_mod.down_mat(rig.yaw), ik_mod.down_mat(rig.yaw + math.pi)])
+    k, q = rise_from(rig, i, p, c, high, [mat, ik_mod.down_mat(rig.yaw), ik_mod.down_mat(rig.yaw + math.pi)],
+                      allowed)
     mat, rig.yaw = (mat, rig.yaw) if k == 0 else (ik_mod.down_mat(rig.yaw + math.pi * (k == 2)),
                                                    rig.yaw + math.pi * (k == 2))
+    if q is not p:
+        rig.line(q, speed=0.2, allowed=allowed, step=0.03, mat=mat)
+        p = q
     if p[2] < high:
-        rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
+        rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=RISE_STEP, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
     turn_to(rig, _hover_yaw(rig, i, allowed, [[c[0], c[1], zz] for zz in np.linspace(high, z, 3)], yaw), allowed,
             exact=True)
