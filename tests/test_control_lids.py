@@ -202,3 +202,47 @@ def test_fill_after_open_keeps_off_the_standing_lid(mode, x, y, yaw):
     v, steps, _ = physical(ph, "move::0 move::down open fill", "fill", [0], {})
     assert v.success, (v, steps[-1])
     assert ph.lid_angle(0) > objects.LID_OPEN_RAD - 0.05 and ph.obj_up(0) > 0.99 and ph.liquid_mass(0) > 0
+
+
+@pytest.mark.parametrize("angle", [1.45, 1.2])
+def test_close_finishes_a_lid_already_falling_shut(monkeypatch, angle):
+    """A lid knocked off its stop past the vertical (a part lowered in rocked the pot) falls shut while
+    close's hand comes round: close waits for it, never pushes the shut lid's tab the opening way
+    (which ran past the 6 s limit), and ends with it closed."""
+    from v2a_sim.control import registry
+    close = registry.CONTROLLERS["close"]
+
+    def knocked(rig, arg=None):
+        ph = rig.ph
+        ph.data.qpos[ph.lid_qadr[0]] = angle
+        mujoco.mj_forward(ph.model, ph.data)
+        return close(rig, arg)
+    monkeypatch.setitem(registry.CONTROLLERS, "close", knocked)
+    ph = new(scene("pot1", yaw=0.3), "procedural")
+    v, steps, _ = physical(ph, CYCLE, "open", [0], {})
+    assert v.error is None, (v, steps[-1])
+    assert ph.lid_angle(0) < lid_pose.CLOSED_RAD
+    assert steps[-1]["sim_s"] < 4.0
+
+
+def _yaw(w, z):
+    return 2.0 * math.atan2(z, w)
+
+
+def test_open_with_the_far_lever_in_a_neighbour_and_the_near_one_by_the_base():
+    """A pot whose far lever stands in the wine glass beside it (the levers meet only the arm) and whose
+    near lever is 23 cm from the robot base: only the hand turned 60 degrees over the near lever tip
+    and pitched along its fingers presses it clear of the glass, in reach, off the rising lid."""
+    rec = scene("pot1", 1, 0.354, -0.0417, _yaw(0.849019, 0.528362), extra=[("wine_glass1", 0, 0.4081, -0.1514)])
+    v, steps, _ = physical(new(rec, "procedural"), "move::0 avoid::1 move::down open", "open", [0], {})
+    assert v.success, (v, steps[-1])
+
+
+def test_open_rises_off_a_lever_by_the_base_where_straight_up_is_out_of_reach():
+    """Pitched over a food box's lever 24 cm from the robot base, the hand cannot rise straight up (a
+    waypoint 12 mm out of reach): it first moves across, a way checked clear of the standing lid."""
+    rec = scene("food_box1", 0, 0.3337, 0.0853, _yaw(-0.831757, 0.55514))
+    toaster = CAT.instances["toaster1"]["variants"][0]  # its neighbour turns move::down's yaw to -0.52
+    rec["objects"].append(make_object(CAT, "toaster1", toaster, random.Random(0), 0.4925, 0.1643, 1.885))
+    v, steps, _ = physical(new(rec, "procedural"), "move::0 move::down open", "open", [0], {})
+    assert v.success, (v, steps[-1])

@@ -36,8 +36,9 @@ from . import ik as ik_mod
 from .hands import _lowered_empty
 from .descent import HOVER
 from .lever import _lever_and_yaw
-from .lid_pose import (CLEAR, CLOSED_RAD, CLOSE_GOAL, OPEN_GOAL, OPEN_RAD, TIP_BELOW_TCP, Lid, first_reachable,
-                       inside, lid_of, lid_point, over_lid, reachable_yaw, reaches, rod_on_lever, rod_tcp, turn_to)
+from .lid_pose import (CLEAR, CLOSED_RAD, CLOSE_GOAL, OPEN_GOAL, OPEN_RAD, RISE_STEP, TIP_BELOW_TCP, Lid,
+                       inside, lid_of, lid_point, over_lid, reachable_yaw, reaches, rise_from, rod_on_lever,
+                       rod_tcp, turn_to)
 from .moves import controller
 from .rig import PhysFail
 
@@ -74,13 +75,15 @@ def _setup(rig, i: int, z: float, yaw: float | None = None):
     return allowed, ik_mod.down_mat(rig.yaw)
 
 
-def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float) -> float:
+def _follow(rig, i: int, goal: float, target, mat, allowed, lag: float, sign: float) -> float:
     """The rod to ``target(lid, a)`` (a point DEPTH inside the face it pushes) with ``a`` ramped towards
     ``goal`` by STEP_RAD a step, never more than ``lag`` ahead of the measured hinge angle: the rod
-    slides along the face as it presses, and its friction helps turn the lid.  Returns the angle."""
+    slides along the face as it presses, and its friction helps turn the lid.  ``sign``: the way it
+    turns the lid (+1 opening, -1 closing), fixed by the primitive: a lid that fell shut while the
+    hand came round reads below CLOSE_GOAL, and a direction taken from the angle then pushed the
+    tab of the shut lid open for 60 steps (the primitive ran past 6 s).  Returns the angle."""
     ph = rig.ph
     th = ph.lid_angle(i)
-    sign = 1.0 if goal > th else -1.0
     a = th
     start, best = ph.obj_pos(i)[:2], sign * th
     ph.set_arm_stiffness(COMPLIANCE)  # DEPTH then presses with about 1 N, not the stiff arm's 30
@@ -116,12 +119,15 @@ def _hover(rig, i: int, allowed, high: float, yaw: float, mat=None) -> None:
     mat = ik_mod.down_mat(rig.yaw) if mat is None else mat  # a tilted hand rises tilted, then turns upright
     # else upright, at either yaw: a hand pitched over a lever near the robot base could not rise
     # tilted (7 mm short), and one over a kettle at 34 cm not at the yaw it pressed at
-    pts = [[p[0], p[1], max(p[2], high)], [c[0], c[1], high]]
-    k = first_reachable(rig, pts, [mat, ik_mod.down_mat(rig.yaw), ik_mod.down_mat(rig.yaw + math.pi)])
+    k, q = rise_from(rig, i, p, c, high, [mat, ik_mod.down_mat(rig.yaw), ik_mod.down_mat(rig.yaw + math.pi)],
+                      allowed)
     mat, rig.yaw = (mat, rig.yaw) if k == 0 else (ik_mod.down_mat(rig.yaw + math.pi * (k == 2)),
                                                    rig.yaw + math.pi * (k == 2))
+    if q is not p:
+        rig.line(q, speed=0.2, allowed=allowed, step=0.03, mat=mat)
+        p = q
     if p[2] < high:
-        rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=mat)
+        rig.line([p[0], p[1], high], speed=FREE_SPEED, allowed=allowed, step=RISE_STEP, mat=mat)
     rig.go([c[0], c[1], high], mat, allowed=allowed)
     turn_to(rig, _hover_yaw(rig, i, allowed, [[c[0], c[1], zz] for zz in np.linspace(high, z, 3)], yaw), allowed,
             exact=True)
@@ -160,7 +166,7 @@ def push_open(rig, i: int) -> float:
     rig.go([over[0], over[1], high], mat, allowed=allowed)
     rig.line(over + [0.0, 0.0, 0.01], allowed=allowed, step=0.04, mat=mat)
     th = _follow(rig, i, OPEN_GOAL, lambda lid, a: rod_on_lever(lid, a, side, mat) - [0.0, 0.0, DEPTH],
-                 mat, allowed, LAG)
+                 mat, allowed, LAG, 1.0)
     rig.tick(HOLD_TICKS, allowed)  # the rod holds the lever down while the lid settles on its stop
     p = ph.tcp_pos()
     # off the lever: straight up, else also 2 cm away from the robot's base (a hand pitched over a
@@ -175,34 +181,65 @@ def push_open(rig, i: int) -> float:
 
 def push_closed(rig, i: int) -> float:
     """The fingertips behind the leaning lid's tab tip push it back over the vertical to CLOSE_GOAL;
-    the lid falls shut on the (damped) hinge."""
+    the lid falls shut on the (damped) hinge.  A lid already past the vertical and falling (a part
+    lowered in knocked it off its stop) is not pushed: the hand waits for it."""
     ph = rig.ph
     yaw0 = rig.yaw
     lid = lid_of(ph, i)
-    th0 = ph.lid_angle(i)
-    w = lid.thick + lid.tab_h
+    th = ph.lid_angle(i)
     high = over_lid(lid)
+    if _falling_shut(ph, i):
+        allowed = rig.allowed(i, *inside(ph, i))
+    else:
+        allowed, th = _push_back(rig, i, lid, high)
+    _settle(rig, i, allowed)
+    _hover(rig, i, allowed, high, yaw0)
+    return th
+
+
+def _falling_shut(ph, i: int) -> bool:
+    """The lid below CLOSE_GOAL, or past the vertical towards shut and turning that way."""
+    th = ph.lid_angle(i)
+    return th <= CLOSE_GOAL or (th < math.pi / 2 and _hinge_vel(ph, i) < -0.05)
+
+
+def _hinge_vel(ph, i: int) -> float:
+    m = ph.model
+    return float(ph.data.qvel[m.jnt_dofadr[m.joint(ph.twin.objects[i].lid_hinge).id]])
+
+
+def _push_back(rig, i: int, lid: Lid, high: float) -> tuple:
+    """(allowed, pushed angle): the rod comes down behind the tab's tip and pushes it to CLOSE_GOAL,
+    then backs off; when the lid falls shut while the hand turns to its yaw, it stops there."""
+    ph = rig.ph
+    w = lid.thick + lid.tab_h
 
     def target(lid, a):  # the rod's pushing face DEPTH into the tab's tip face, its bottom 8 mm below
         t = lid_point(lid, a, lid.length - objects_mod.TAB_T / 2, w - DEPTH)
         return rod_tcp(lid, t + np.array([0.0, 0.0, -0.008]), 1.0)
+    th0 = ph.lid_angle(i)
     start = target(lid, th0) - 0.015 * lid.ex
     yaw0_ = ph.obj_yaw(i) + math.pi / 2
     over = _over_start(rig, lid, th0, start, high, yaw0_)
     yaw = reachable_yaw(rig, yaw0_, [start, target(lid, CLOSE_GOAL), [*start[:2], over]])
     allowed, mat = _setup(rig, i, high, yaw)
+    if _falling_shut(ph, i):
+        return allowed, ph.lid_angle(i)
     rig.go([start[0], start[1], over], mat, allowed=allowed)
     rig.line(start, allowed=allowed, step=0.04, mat=mat)
-    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG)
+    th = _follow(rig, i, CLOSE_GOAL, target, mat, allowed, CLOSE_LAG, -1.0)
     p = ph.tcp_pos()
     rig.line(p - 0.03 * lid.ex + [0.0, 0.0, 0.02], allowed=allowed, step=0.05, mat=mat)  # back off; it falls
-    for _ in range(SETTLE_STEPS):  # until the lid is down and still
+    return allowed, th
+
+
+def _settle(rig, i: int, allowed) -> None:
+    """Wait (at most SETTLE_STEPS x 4 ticks) until the lid is down and still."""
+    ph = rig.ph
+    for _ in range(SETTLE_STEPS):
         rig.tick(4, allowed)
-        if ph.lid_angle(i) < CLOSED_RAD and abs(ph.data.qvel[ph.model.jnt_dofadr[ph.model.joint(
-                ph.twin.objects[i].lid_hinge).id]]) < 0.05:
+        if ph.lid_angle(i) < CLOSED_RAD and abs(_hinge_vel(ph, i)) < 0.05:
             break
-    _hover(rig, i, allowed, high, yaw0)
-    return th
 
 
 def _over_start(rig, lid: Lid, th: float, start, high: float, yaw: float) -> float:
