@@ -6,7 +6,8 @@ tilt of the hand and where it comes down are chosen so that every link stays cle
 objects along the stroke (a kinematic check on a scratch state) and the object does not tip.
 
 The pose search is in :mod:`.push_pose`, the heights and pitches that would tip the object in
-:mod:`.tipping`; this module has the stroke, its steering and the verdict.
+:mod:`.tipping`, the back-off and the rise in :mod:`.push_lift`; this module has the stroke, its
+steering and the verdict.
 """
 from __future__ import annotations
 
@@ -15,13 +16,13 @@ import math
 import numpy as np
 
 from . import geometry as geo
-from . import ik as ik_mod
 from .moves import STEP, in_workspace
 from .push_pose import CHECK_MARGIN, PUSH_GAP, Pose, _first_hit, _mat, _push_pose
+from .push_lift import SPEED_IN, _back_off, _rise
 from .rig import PhysFail
-from .tipping import base_lever, slender
+from .tipping import base_lever, flat, slender
 
-SPEED_IN, SPEED_PUSH = 0.15, 0.08  # m/s: to just short of the face, then in contact
+SPEED_PUSH = 0.08  # m/s in contact (SPEED_IN: to just short of the face)
 SPEED_SLENDER, NARROW_FOOT = 0.03, 0.02  # m/s in contact with a slender part whose foot reaches less than 2 cm
 # ahead of its centre of mass (glass3 pushed on a free table at 4 yaws, 3 sizes, 4 ways: upright 29/48 at 8 cm/s,
 # 43 at 6, 47 at 3)
@@ -29,8 +30,7 @@ STROKE_SLOW_M, TIME_RESERVE_S = 0.13, 0.4  # the slow stroke's length and the ti
 CENTRE_GAIN, CENTRE_MAX = 0.5, 0.004  # per closed-loop step: that share of the hand's offset, at most 4 mm
 GOAL_ALONG, GOAL_ASIDE, AT_M = 0.03, 0.015, 0.03  # ``_aim``: a step's start moved at most this far to the
 # last push's target, which must lie within AT_M (facts.AT_M: a push lands within 3 cm of its step)
-BACK_OFF_M, BACK_MAX_M = 0.015, 0.1  # after the stroke the hand backs off at least and at most this far
-LEANING_UP = math.cos(math.radians(3))  # ... unless upright with the object leaning on it more than this
+LEANING_UP = math.cos(math.radians(3))  # no back-off with an upright object leaning on the hand more than this
 SEG_S = 0.1  # seconds per closed-loop step (the object is read, the hand re-aimed)
 TIPPED_UP = 0.9  # the up axis' z below this (26 deg): fallen over, as fill's not_upright has it
 LOOK = 0.04  # steer at the push line this far ahead of the object
@@ -138,22 +138,6 @@ def _aim(rig, i: int, c0, u) -> np.ndarray:
     return c0 + u * along + n * aside
 
 
-def _back_off(rig, i: int, u, c0, pose: Pose, mat, allowed) -> None:
-    """The hand backs off along the stroke it came by (clear: it just swept there) to where it came
-    down, relative to the object (at least BACK_OFF_M), so the rise neither starts in contact nor
-    swings a pitched hand, which it levels, into the object: beside a kettle it caught the lid's
-    thumb lever, lifted the kettle 3 cm and turned it, and the next push shoved it 3.5 cm back.
-    Not past the primitive's time. (Not called where an upright hand has an object leaning on it:
-    a mug pushed at its rim stood 14 degrees over, and let go it fell back onto its handle.)"""
-    ph = rig.ph
-    p = ph.tcp_pos()
-    back = float((p[:2] - ph.obj_pos(i)[:2]) @ u) - float((pose.drop - c0) @ u)
-    back = min(max(BACK_OFF_M, back), BACK_MAX_M)
-    if rig.budget_end is not None and ph.sim_time + back / SPEED_IN + 0.4 > rig.budget_end:
-        back = BACK_OFF_M
-    rig.line(p - np.array([u[0], u[1], 0.0]) * back, speed=SPEED_IN, allowed=allowed, step=0.03, mat=mat)
-
-
 def _stroke_speed(ph, i: int, u, left: float) -> float:
     """SPEED_PUSH, or for a slender part on a narrow foot SPEED_SLENDER, faster where the primitive's
     time left (s) would not hold the whole stroke at that speed."""
@@ -213,21 +197,6 @@ def _check_blocked(ph, i: int, ride) -> None:
         raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
 
 
-def _rise(rig, zt: float, allowed) -> None:
-    """Straight up to zt (IK waypoints 6 cm apart), the hand pointing down at its yaw, else at the
-    nearest yaw (15-degree steps, all round) at which IK reaches every waypoint (near the base or at the far
-    corners a stroke can end where the arm reaches the table but not the way up at that yaw)."""
-    p0 = rig.ph.tcp_pos()
-    n = max(1, int(math.ceil(abs(zt - p0[2]) / 0.06)))
-    way = [(p0[0], p0[1], p0[2] + (zt - p0[2]) * k / n) for k in range(1, n + 1)]
-    for k in sorted(range(-11, 13), key=abs):
-        y = rig.yaw + k * math.pi / 12
-        if all(rig.reaches(w, ik_mod.down_mat(y)) for w in way):
-            rig.yaw = y
-            break
-    rig.line([p0[0], p0[1], zt], allowed=allowed, step=0.06)
-
-
 def push(rig, d: str, u: np.ndarray) -> dict:
     ph = rig.ph
     if rig.held >= 0:
@@ -264,7 +233,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     if abs(float((pose.drop - start) @ np.array([-u[1], u[0]]))) > 1e-6:  # from the side: in at push height (the checked way)
         rig.line([start[0], start[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
     mat = _stroke(rig, i, c0[:2], u, start - u * pose.close, pose, allowed, ride, aim0)  # close-in: as from PUSH_GAP
-    if pose.tilt or ph.obj_up(i) >= LEANING_UP:
+    if pose.tilt or ph.obj_up(i) >= LEANING_UP or flat(ph, i):
         _back_off(rig, i, u, c0[:2], pose, mat, allowed)
     rig.tick(15, allowed)
     moved = ph.obj_pos(i)[:2] - c0[:2]

@@ -25,7 +25,7 @@ from . import ik as ik_mod
 from .descent import CHECK_MARGIN
 from .moves import STEP
 from .push_way import TRAVEL_CLEAR, _first_hit, _top, travel_z  # noqa: F401  (push, tests)
-from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height
+from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height, trailing
 
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
 DROPS = (0.0, 0.03, 0.06)  # come down this much farther back (a lid's thumb lever, an overhanging top)
@@ -111,13 +111,21 @@ def _approaches(ph, i: int, c, start, u) -> list:
     offs = [0.0] + [o for o in (ls, ls + OFF_STEP, ls - OFF_STEP) if abs(o) > 0.004]
     more = []
     for o in offs:
-        s = start + n * o
+        s = start + n * o - u * (_deeper(ph, i, c, start, u, o) if o else 0.0)
         if o:
             more.append((s, s, []))
         for side in (SIDE_DROP, -SIDE_DROP):
             d = s + n * side
             more.append((s, d, [s + n * (side / 2)]))
     return main, more
+
+
+def _deeper(ph, i: int, c, start, u, o: float) -> float:
+    """How much farther back than ``start`` a stroke o off the centre line starts so that its
+    fingers start PUSH_GAP behind the outline there (``tipping.trailing``): at the centre line's
+    depth the pads of a stroke at a turned baking tray's trailing corner, 2.5 cm farther back,
+    came down on its rim (20-39 N)."""
+    return max(0.0, trailing(ph, i, c, u, o) + PUSH_GAP - float((np.asarray(c) - start) @ u))
 
 
 def support_offset(ph, i: int, c, u) -> float:

@@ -23,6 +23,7 @@ Z_LOW_TILT = 0.0165  # ... with the hand pitched, whose pads' edges dip 4.5 mm l
 # scraped the table and wedged under a mug's foot, tipping it)
 THIN_M, Z_THIN = 0.005, 0.0097  # parts thinner than this are pushed with the pads 0.7 mm above the table
 BODY_DZ, TIP_DZ = 0.045, 0.009  # the hand body starts this far above the tcp; the fingertips end below it
+FACE_BAND = 0.02  # trailing: the closed fingers' 17 mm half width across a push, and 3 mm
 FACE_TIE, FACE_HALF, PROFILE_DZ = 0.0005, 0.025, 0.001  # face_contact: points this near the first one meet it
 # too; the hand's half width; the outline's height step
 
@@ -37,6 +38,43 @@ def tip_height(ph, i: int, u) -> float:
     c = ph.obj_pos(i)[:2]
     r = base_lever(ph, i, u) if slender(ph, i) else geo._radius_towards(ph, i, c + u)
     return r / max(float(ph.scene.objects[i].aff.roughness), 0.05)
+
+
+def trailing(ph, i: int, c, u, o: float = 0.0) -> float:
+    """How far behind its centre c along u object i reaches within FACE_BAND of the line through
+    c + o * (u turned left): the farthest point the fingers' face (34 mm) meets, on the footprint
+    rectangle cut to that band and on the collision outline, whichever lies farther (the ray along
+    the line alone is short for a slanted part: a baking tray turned 24 degrees reached 7.7 cm
+    behind its centre on the line and 10.4 cm at its corner, 5.8 cm off it). Where strokes off the
+    centre line start (``push_pose._deeper``); the centred stroke keeps the ray's start (behind a
+    slanted spoon's end its face met the spoon's side, turned it and slid it 3.5 cm aside)."""
+    u = np.asarray(u, float)
+    n = np.array([-u[1], u[0]])
+    ex, ey = ph.scene.objects[i].bbox[:2]
+    yaw = ph.obj_yaw(i)
+    ax, ay = np.array([math.cos(yaw), math.sin(yaw)]), np.array([-math.sin(yaw), math.cos(yaw)])
+    q = np.array([ax * sx * ex / 2 + ay * sy * ey / 2 for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+    q = q + (ph.obj_pos(i)[:2] - np.asarray(c, float))
+    lat, back = q @ n - o, -(q @ u)
+    cand = [b for l, b in zip(lat, back) if abs(l) <= FACE_BAND]
+    for k in range(4):
+        l0, l1, b0, b1 = lat[k], lat[(k + 1) % 4], back[k], back[(k + 1) % 4]
+        for line in (-FACE_BAND, FACE_BAND):
+            if (l0 - line) * (l1 - line) <= 0 and abs(l1 - l0) > 1e-12:
+                cand.append(b0 + (line - l0) / (l1 - l0) * (b1 - b0))
+    p = geo.body_points(ph, i)
+    if len(p):
+        d = p[:, :2] - np.asarray(c, float)
+        near = np.abs(d @ n - o) <= FACE_BAND
+        cand += (-(d[near] @ u)).tolist()
+    return float(max(cand)) if cand else geo._radius_towards(ph, i, np.asarray(c, float) - u)
+
+
+def flat(ph, i: int) -> bool:
+    """Lower than it is wide (a fork, a tray): leaning on the fingers it lies with one end raised on
+    them (a pushed fork lay 13 degrees over on the pads, its centre 1.4 cm up, to the end of the
+    step) and drops back flat when they leave, where a tall part leaning on them falls over."""
+    return ph.height[i] < min(ph.scene.objects[i].bbox[:2])
 
 
 def slender(ph, i: int) -> bool:
