@@ -18,6 +18,7 @@ from . import geometry as geo
 from . import ik as ik_mod
 from .moves import STEP, in_workspace
 from .push_pose import CHECK_MARGIN, PUSH_GAP, Pose, _first_hit, _mat, _push_pose
+from .push_way import leaning_rise
 from .rig import PhysFail
 from .tipping import base_lever, slender
 
@@ -198,7 +199,7 @@ def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
     after a drifting box swept its end into a wine glass beside the line); each checked
     kinematically against the neighbours first."""
     line = start + u * float((hand - start) @ u)
-    cands = [((hand[0], hand[1], pose.z), _mat(_steer_yaw(pose.yaw, u, a), pose.tilt)),
+    cands = [((hand[0], hand[1], pose.z), _mat(_steer_yaw(pose.yaw, u, a), pose.tilt, pose.roll)),
              ((hand[0], hand[1], pose.z), pose.mat), ((line[0], line[1], pose.z), pose.mat)]
     tries = [(c, m) for m in (CHECK_MARGIN, 0.0) for c in cands[:2]] + [(cands[2], CHECK_MARGIN)]
     for (p, mat), m in tries:  # steered CHECK_MARGIN clear first (servo lag), then clear
@@ -216,7 +217,10 @@ def _check_blocked(ph, i: int, ride) -> None:
 def _rise(rig, zt: float, allowed) -> None:
     """Straight up to zt (IK waypoints 6 cm apart), the hand pointing down at its yaw, else at the
     nearest yaw (15-degree steps, all round) at which IK reaches every waypoint (near the base or at the far
-    corners a stroke can end where the arm reaches the table but not the way up at that yaw)."""
+    corners a stroke can end where the arm reaches the table but not the way up at that yaw).
+    A hand lowered leaning rises as ``moves.rise`` takes it (``push_way.leaning_rise``)."""
+    if leaning_rise(rig, zt, allowed):
+        return
     p0 = rig.ph.tcp_pos()
     n = max(1, int(math.ceil(abs(zt - p0[2]) / 0.06)))
     way = [(p0[0], p0[1], p0[2] + (zt - p0[2]) * k / n) for k in range(1, n + 1)]
@@ -255,7 +259,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     if pose.travel > zt + 1e-6:  # over a tall neighbour: up first (push_pose.travel_z)
         zt = pose.travel
         _rise(rig, zt, allowed)
-    rig.yaw = pose.yaw
+    rig.yaw, rig.tilt = pose.yaw, pose.roll  # a side lean is kept up to the rise (push_way.side_leans)
     ph.set_fingers(pose.fingers)
     rig.go(ph.tcp_pos(), pose.mat, allowed=allowed)  # turn and pitch up here, clear of the object
     rig.line([pose.drop[0], pose.drop[1], zt], allowed=allowed, step=0.06, mat=pose.mat)

@@ -24,7 +24,7 @@ from . import geometry as geo
 from . import ik as ik_mod
 from .descent import CHECK_MARGIN
 from .moves import STEP
-from .push_way import TRAVEL_CLEAR, _first_hit, _top, travel_z  # noqa: F401  (push, tests)
+from .push_way import TRAVEL_CLEAR, _first_hit, _top, along_yaws, side_leans, travel_z  # noqa: F401  (push, tests)
 from .tipping import BODY_DZ, _heights, _lean_tilts, _tilts, tip_height
 
 PUSH_GAP = 0.03  # fingertips start this far behind the pushed object's face
@@ -57,6 +57,7 @@ class Pose(NamedTuple):
     fingers: float = 0.0  # half opening: 0 closed, else open round a handle the fingers straddle
     close: float = 0.0  # the stroke starts this much nearer the object than PUSH_GAP (a close-in way)
     travel: float = 0.0  # the height the hand turns and crosses at to above the drop point (tcp z)
+    roll: float = 0.0  # fingers along the push: the hand leans this much sideways about them (push_way.side_leans)
 
 
 def _push_yaws(ph, i: int, start, u, ride) -> list:
@@ -188,7 +189,8 @@ def _push_pose(rig, i: int, start, u, ride, allowed, zt: float) -> Pose:
     far = [(s0 + n * o, s0 + n * o, []) for o in OFF_FAR]  # the very last: close in, well off the centre line
     across, cone = math.atan2(u[1], u[0]) + math.pi / 2, _cone(ph, i)
     square = [(g, [y for y in ys if _slant(y, across) <= cone], zs, f, cl) for g, ys, zs, f, cl in groups if not cl]
-    stages = (square, groups, [(far, yaws, heights, 0.0, CLOSE_IN)])  # square within the friction cone first
+    lean = [(main + more, along_yaws(yaws, u), heights, 0.0, 0.0, True)]  # square, leaning sideways
+    stages = (square, lean, groups, [(far, yaws, heights, 0.0, CLOSE_IN)])  # square within the friction cone first
     high = travel_z(ph, i, p0, c, zt, ride, PUSH_GAP + max(DROPS))
     pose = _stages(rig, i, stages, u, p0, high, allowed, zmax, tips, more)
     if pose.clear or high <= zt:
@@ -206,7 +208,7 @@ def _stages(rig, i: int, stages, u, p0, zt: float, allowed, zmax, tips, more) ->
         if roomy is not None or tight is not None:  # clear by CHECK_MARGIN, else by less
             return (roomy if roomy is not None else tight)._replace(travel=zt)
         found.append(best)
-    return next(b[0] for b in (found[1], found[0], found[2]) if b is not None)._replace(travel=zt)
+    return next(b[0] for b in (found[2], found[0], found[3], found[1]) if b is not None)._replace(travel=zt)
 
 
 def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, seen) -> tuple:
@@ -217,7 +219,7 @@ def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, se
     candidates checked before (key -> (k, clear by the margin)), not checked again."""
     ph, free = rig.ph, allowed - {i}
     best, tight = None, None
-    for group, ys, zs, fingers, close in groups:
+    for group, ys, zs, fingers, close, *leans in groups:
         for z in zs:
             for s, drop, via in group:
                 stroke = [((*(s + u * t), z), allowed) for t in np.linspace(0.0, PUSH_GAP + STEP + 0.02, STROKE_N)]
@@ -230,16 +232,17 @@ def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, se
                     tl = _tilts(ph, i, y, u, z, zmax) or ([0.0] if tips else [])
                     if group is more or close:
                         tl = tl + _lean_tilts(ph, i, y, u, z, zmax)
-                    for tilt in tl:
+                    tl = [(0.0, r) for r in side_leans(ph, i, u, z, zmax)] if leans else [(t, 0.0) for t in tl]
+                    for tilt, roll in tl:
                         key = (round(y, 6), round(tilt, 6), round(z, 6), fingers, close, *np.round(s, 6), *np.round(drop, 6),
-                               *np.round(np.ravel(via), 6))
+                               *np.round(np.ravel(via), 6), round(roll, 6))
                         if key not in seen:
-                            mat = _mat(y, tilt)
+                            mat = _mat(y, tilt, roll)
                             poses = [(p, mat, a) for p, a in path]
                             k = _first_hit(rig, poses, fingers)
                             seen[key] = (k, len(poses), k == len(poses) and _first_hit(rig, poses, fingers, CHECK_MARGIN) == k)
                         k, full, roomy = seen[key]
-                        pose = Pose(y, z, tilt, drop, _mat(y, tilt), k == full, s, fingers, close)
+                        pose = Pose(y, z, tilt, drop, _mat(y, tilt, roll), k == full, s, fingers, close, roll=roll)
                         if roomy:
                             return pose, tight, best
                         if k == full:
@@ -261,5 +264,8 @@ def close_in(main, more, u) -> list:
     return out
 
 
-def _mat(yaw: float, tilt: float) -> np.ndarray:
-    return ik_mod.down_mat(yaw, tilt, "y") if tilt else ik_mod.down_mat(yaw)
+def _mat(yaw: float, tilt: float, roll: float = 0.0) -> np.ndarray:
+    """The hand pointing down at ``yaw``, pitched ``tilt`` or leaning ``roll`` sideways, both about
+    the finger axis (a pitch for fingers across the push, a side lean for fingers along it)."""
+    a = tilt or roll
+    return ik_mod.down_mat(yaw, a, "y") if a else ik_mod.down_mat(yaw)

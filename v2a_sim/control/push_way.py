@@ -1,5 +1,6 @@
-"""The push's kinematic check of a way in (``_first_hit``, with the arm's margins raised for real)
-and the height the hand turns and crosses at over tall neighbours (``travel_z``)."""
+"""The push's kinematic check of a way in (``_first_hit``, with the arm's margins raised for real),
+the height the hand turns and crosses at over tall neighbours (``travel_z``), the side leans of a
+hand with its fingers along the push (``side_leans``) and the rise of a hand lowered leaning."""
 from __future__ import annotations
 
 import math
@@ -9,9 +10,15 @@ import numpy as np
 from . import geometry as geo
 from . import ik as ik_mod
 from .kinematics import _POSE_DATA, raised_margins
+from .tipping import BODY_DZ, TIP_DZ, Z_LOW
 
 TRAVEL_CLEAR = 0.03  # the hand turns and crosses this far above the tops of the tall neighbours under its way
 # (a kettle's lid lever 17 cm up, beside a 12 cm wine glass, met the fingers turning 5 cm over the glass)
+SIDE_LEANS = (math.radians(20), math.radians(30))  # fingers along the push: the hand leans this far sideways
+# about them (the wrist 16 cm up moves 5.5-8 cm aside: beside glass4 pushed behind, link 7 met the lid lever
+# of a thermos 5.6 cm off the push line 15 cm up, at every upright yaw)
+PAD_HALF, BODY_HALF = 0.01, 0.025  # the closed pads' half length across the finger axis; the hand body's half width
+PAD_CLEAR = Z_LOW - TIP_DZ  # the pads' lowest corner stays this far above the table (1.5 mm, as Z_LOW has it)
 
 
 def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
@@ -73,3 +80,39 @@ def travel_z(ph, i: int, p0, c, zt: float, ride, back: float = 0.09) -> float:
         if near < 0.0:
             z = max(z, _top(ph, k) + TRAVEL_CLEAR)
     return z
+
+
+def leaning_rise(rig, zt: float, allowed) -> bool:
+    """A hand lowered leaning (the descent's tilted straddle, ``rig.tilt``) rises the way
+    ``moves.rise`` takes it (``tilt.tilted_rise``: the lean held beside the obstacle, levelled on
+    the way up, the waypoints checked first); True when it did.  The push's own straight rise
+    levels the hand at once: beside glass4 the levelling wrist swung into a thermos's lid lever
+    15 cm up, which the leaning descent had cleared."""
+    if not getattr(rig, "tilt", 0.0):
+        return False
+    from .tilt import tilted_rise
+    tilted_rise(rig, allowed, zt, 0.45)
+    return True
+
+
+def along_yaws(yaws, u) -> list:
+    """The yaws of ``yaws`` whose finger axis lies along the push u (in their order)."""
+    return [y for y in yaws if abs(math.cos(y) * u[0] + math.sin(y) * u[1]) > 0.999]
+
+
+def side_leans(ph, i: int, u, z: float, zmax: float) -> list:
+    """Side leans (about the finger axis, which lies along the push) to try at push height z, those
+    whose pads' lowest corner stays PAD_CLEAR above the table and whose contact would not tip object
+    i: the pushing face's normal stays along the push (the lean turns the face in its own plane). The
+    contact height is read as ``tipping.contact_height`` has it upright, on the leaning face's span: from
+    the pads' lowest corner up to the hand body's lowered edge, which pushes where the object reaches it."""
+    h, out = ph.height[i], []
+    for r in SIDE_LEANS:
+        s, c = math.sin(r), math.cos(r)
+        low, body = z - TIP_DZ * c - PAD_HALF * s, z + BODY_DZ * c - BODY_HALF * s
+        if low < PAD_CLEAR:
+            continue
+        if (body if h > body else (low + h) / 2.0) <= zmax:
+            out += [r, -r]
+    return out
+
