@@ -19,6 +19,7 @@ SIDE_LEANS = (math.radians(20), math.radians(30))  # fingers along the push: the
 # of a thermos 5.6 cm off the push line 15 cm up, at every upright yaw)
 PAD_HALF, BODY_HALF = 0.01, 0.025  # the closed pads' half length across the finger axis; the hand body's half width
 PAD_CLEAR = Z_LOW - TIP_DZ  # the pads' lowest corner stays this far above the table (1.5 mm, as Z_LOW has it)
+PASS_OVER = 0.005  # a leaning hand's body passes this far over the pushed object's top
 
 
 def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
@@ -103,16 +104,16 @@ def along_yaws(yaws, u) -> list:
 def side_leans(ph, i: int, u, z: float, zmax: float) -> list:
     """Side leans (about the finger axis, which lies along the push) to try at push height z, those
     whose pads' lowest corner stays PAD_CLEAR above the table and whose contact would not tip object
-    i: the pushing face's normal stays along the push (the lean turns the face in its own plane). The
-    contact height is read as ``tipping.contact_height`` has it upright, on the leaning face's span: from
-    the pads' lowest corner up to the hand body's lowered edge, which pushes where the object reaches it."""
+    i: the pushing face's normal stays along the push (the lean turns the face in its own plane). Only
+    where the hand body's lowered edge passes PASS_OVER over the object's top: the body, laid along the
+    push, reaches 10 cm ahead of the tcp, over the object (into a thermos 14.7 cm tall, which the
+    leaning body then shoved 3.2 cm aside); the contact height is the middle of the face's span on the
+    object, from the pads' lowest corner up to its top."""
     h, out = ph.height[i], []
     for r in SIDE_LEANS:
         s, c = math.sin(r), math.cos(r)
         low, body = z - TIP_DZ * c - PAD_HALF * s, z + BODY_DZ * c - BODY_HALF * s
-        if low < PAD_CLEAR:
-            continue
-        if (body if h > body else (low + h) / 2.0) <= zmax:
+        if low >= PAD_CLEAR and h <= body - PASS_OVER and (low + h) / 2.0 <= zmax:
             out += [r, -r]
     return out
 
