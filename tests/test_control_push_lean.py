@@ -74,7 +74,7 @@ def test_side_leans_keep_the_pads_off_the_table_and_the_contact_low():
     from v2a_sim.control import push_way, tipping
     ph = SimpleNamespace(height=[0.056])
     u = np.array([-1.0, 0.0])
-    leans = push_way.side_leans(SimpleNamespace(height=[0.04]), 0, u, 0.028, 1.0)
+    leans = push_way.side_leans(SimpleNamespace(height=[0.044]), 0, u, 0.024, 1.0)
     assert sorted(abs(r) for r in leans) == sorted(2 * list(push_way.SIDE_LEANS)) and sum(leans) == 0.0
     r20 = push_way.SIDE_LEANS[0]  # glass4 (5.6 cm) at 2.8 cm: 30 degrees lowers the body's edge onto its rim
     assert push_way.side_leans(ph, 0, u, 0.028, 1.0) == push_way.side_leans(ph, 0, u, 0.028, 0.0376) == [r20, -r20]
@@ -83,6 +83,7 @@ def test_side_leans_keep_the_pads_off_the_table_and_the_contact_low():
     assert push_way.side_leans(ph, 0, u, tipping.Z_THIN, 1.0) == []  # a knife's pads, 0.7 mm up: no lean
     assert push_way.side_leans(ph, 0, u, tipping.Z_LOW, 1.0) == []  # 1.5 mm up: no lean either
     assert push_way.side_leans(ph, 0, u, 0.028, 0.02) == []  # it would tip the glass
+    assert push_way.side_leans(SimpleNamespace(height=[0.072]), 0, u, 0.064, 1.0) == []  # high on a mug: it tipped
     for h in (0.13, 0.147):  # a wine glass, a thermos: the body laid along the push would run into them
         assert push_way.side_leans(SimpleNamespace(height=[h]), 0, u, 0.017, 1.0) == []
 

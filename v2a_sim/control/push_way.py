@@ -19,7 +19,8 @@ SIDE_LEANS = (math.radians(20), math.radians(30))  # fingers along the push: the
 # of a thermos 5.6 cm off the push line 15 cm up, at every upright yaw)
 PAD_HALF, BODY_HALF = 0.01, 0.025  # the closed pads' half length across the finger axis; the hand body's half width
 PAD_CLEAR = Z_LOW - TIP_DZ  # the pads' lowest corner stays this far above the table (1.5 mm, as Z_LOW has it)
-PASS_OVER = 0.005  # a leaning hand's body passes this far over the pushed object's top
+PASS_OVER, MID_OVER = 0.005, 0.005  # a leaning hand's body passes this far over the pushed object's top, its
+# tcp at most this far over the object's middle
 
 
 def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
@@ -108,8 +109,12 @@ def side_leans(ph, i: int, u, z: float, zmax: float) -> list:
     where the hand body's lowered edge passes PASS_OVER over the object's top: the body, laid along the
     push, reaches 10 cm ahead of the tcp, over the object (into a thermos 14.7 cm tall, which the
     leaning body then shoved 3.2 cm aside); the contact height is the middle of the face's span on the
-    object, from the pads' lowest corner up to its top."""
+    object, from the pads' lowest corner up to its top. Not above the object's middle (MID_OVER): mug2
+    pushed leaning at 6.4 of its 7.2 cm tipped over in 4 of 8 free-table pushes, which the tip rule's
+    bounding box passed (its foot reaches less far ahead than the box)."""
     h, out = ph.height[i], []
+    if z > h / 2.0 + MID_OVER:
+        return out
     for r in SIDE_LEANS:
         s, c = math.sin(r), math.cos(r)
         low, body = z - TIP_DZ * c - PAD_HALF * s, z + BODY_DZ * c - BODY_HALF * s
