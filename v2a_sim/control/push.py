@@ -110,6 +110,8 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride, aim0) -> np.nd
         hand = hand + a * speed * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), limit) + n * float((hand - start) @ n)
         p, m_next = _steer_pose(rig, hand, start, u, a, pose, allowed)
+        if p is None:  # every next pose would touch a neighbour: the push ends here, judged by how far it went
+            break
         hand = np.asarray(p[:2])
         try:
             q = rig.solve(p, m_next)
@@ -205,6 +207,8 @@ def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
     for (p, mat), m in tries:  # steered CHECK_MARGIN clear first (servo lag), then clear
         if _first_hit(rig, [(p, mat, allowed)], margin=m) == 1:
             return p, mat
+    if _first_hit(rig, [(*cands[-1], allowed)]) != 1:  # not even the checked line is clear (the stroke ran past
+        return None, None  # the pose search's 15 cm: a knife turning broadside; or no pose was clear)
     return cands[-1]
 
 
