@@ -1,4 +1,5 @@
-"""A push whose hand leans sideways (v2a_sim/control/push_way.py: side_leans, leaning_rise).
+"""A push whose hand leans sideways (v2a_sim/control/push_way.py: side_leans, leaning_rise), and a stroke
+that ends where the check says its next pose would touch (push._steer_pose).
 
 A glass pushed behind (towards the arm's base) with a thermos 5.6 cm beside the push line at the
 end of the stroke: the thermos's lid levers stand out 2 cm either side of its 4.4 cm body, 15 cm up,
@@ -93,3 +94,35 @@ def test_along_yaws_are_the_fingers_along_the_push():
     u = np.array([0.0, 1.0])
     yaws = [0.0, math.pi / 2, math.pi / 4, -math.pi / 2, math.pi / 2 + math.radians(15), 3 * math.pi / 2]
     assert push_way.along_yaws(yaws, u) == [math.pi / 2, -math.pi / 2, 3 * math.pi / 2]
+
+
+KNIFE_SCENE = {"objects": [
+    _obj("coffee_maker1", "coffee_maker", "cylindrical", "large", "plastic", "black", (0.5671, -0.0468), (0.823613, 0.567152),
+         [0.10974, 0.16458, 0.21], 3200, "heavy", "movable", False, False, False),
+    _obj("knife1", "knife", "long and thin shaped", "small", "metal", "metallic", (0.4571, 0.1024), (0.065636, 0.997844),
+         [0.01794, 0.156, 0.00354], 70, "light", "portable", False, False, True),
+    _obj("blender1", "blender", "irregularly shaped", "large", "plastic", "blue", (0.389, -0.2411), (0.181555, 0.983381),
+         [0.10884, 0.1836, 0.18054], 3000, "heavy", "movable", False, False, False)]}
+
+
+@pack_meshes
+@pytest.mark.slow
+def test_the_stroke_ends_before_a_pose_the_check_says_touches(monkeypatch):
+    """A knife pushed end-on towards a coffee maker turns broadside and the stroke runs past the pose
+    search's 15 cm; where not even the checked push line is clear (link 7 would meet the coffee maker
+    20 cm up) the stroke ends, judged by how far the knife went (dev sample, test scene 452)."""
+    from v2a_sim.control import push
+    from v2a_sim.control.physics import new
+    from v2a_sim.control.rollout import rollout
+    steer, got = push._steer_pose, []
+
+    def spy(rig, *a):
+        got.append(steer(rig, *a))
+        p, mat = got[-1]
+        assert p is None or push._first_hit(rig, [(p, mat, a[-1])]) == 1  # every pose the stroke takes is clear
+        return got[-1]
+    monkeypatch.setattr(push, "_steer_pose", spy)
+    ph = new(KNIFE_SCENE)
+    out = rollout(ph, "push_towards", [1, 0], {}, "move::1 move::down avoid::0 move::left")
+    assert got and got[-1][0] is None  # the stroke ended on the check, not on the knife's travel
+    assert out["physical"]["success"], out["physical"]

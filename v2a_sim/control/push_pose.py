@@ -9,6 +9,8 @@ farthest before its first touch. The last fallback starts the stroke CLOSE_IN ne
 hand body 1.5 cm farther from a tall neighbour behind it). Yaws within the friction cone of square to
 the push (``_cone``) are searched first through the centred and side ways in: a face slanted beyond it
 lets the object slide along the fingers (pot1, kettle1 and wine glasses left 4-4.4 cm aside at 45 deg).
+When no square pose is clear, fingers laid along the push lean sideways about them (``side_leans``: the
+wrist 16 cm up moves 5.5-8 cm aside, past a tall neighbour's lid lever beside the stroke's end).
 Within a stage the first group (way in) with a clear path gives the pose, roomy (CHECK_MARGIN, with
 the arm bodies' margins raised too, :mod:`.push_way`) before tight. The hand turns and crosses to the
 drop point TRAVEL_CLEAR over the tall neighbours near the way (``travel_z``) when a pose is clear so.
