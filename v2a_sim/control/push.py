@@ -207,7 +207,7 @@ def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
     for (p, mat), m in tries:  # steered CHECK_MARGIN clear first (servo lag), then clear
         if _first_hit(rig, [(p, mat, allowed)], margin=m) == 1:
             return p, mat
-    if _first_hit(rig, [(*cands[-1], allowed)]) != 1:  # not even the checked line is clear (the stroke ran past
+    if _first_hit(rig, [(*cands[-1], allowed)]) == 0:  # not even the checked line is clear (the stroke ran past
         return None, None  # the pose search's 15 cm: a knife turning broadside; or no pose was clear)
     return cands[-1]
 
