@@ -109,6 +109,8 @@ def _stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride, aim0) -> np.nd
         hand = hand + a * speed * SEG_S * min(1.0, (k + 1) / 3)  # speed ramped up over three steps
         hand = start + u * min(float((hand - start) @ u), limit) + n * float((hand - start) @ n)
         p, m_next = _steer_pose(rig, hand, start, u, a, pose, allowed)
+        if p is None:  # every next pose would touch a neighbour: the push ends here, judged by how far it went
+            break
         hand = np.asarray(p[:2])
         try:
             q = rig.solve(p, m_next)
@@ -182,12 +184,14 @@ def _steer_pose(rig, hand, start, u, a, pose: Pose, allowed) -> tuple:
     after a drifting box swept its end into a wine glass beside the line); each checked
     kinematically against the neighbours first."""
     line = start + u * float((hand - start) @ u)
-    cands = [((hand[0], hand[1], pose.z), _mat(_steer_yaw(pose.yaw, u, a), pose.tilt)),
+    cands = [((hand[0], hand[1], pose.z), _mat(_steer_yaw(pose.yaw, u, a), pose.tilt, pose.roll)),
              ((hand[0], hand[1], pose.z), pose.mat), ((line[0], line[1], pose.z), pose.mat)]
     tries = [(c, m) for m in (CHECK_MARGIN, 0.0) for c in cands[:2]] + [(cands[2], CHECK_MARGIN)]
     for (p, mat), m in tries:  # steered CHECK_MARGIN clear first (servo lag), then clear
         if _first_hit(rig, [(p, mat, allowed)], margin=m) == 1:
             return p, mat
+    if _first_hit(rig, [(*cands[-1], allowed)]) == 0:  # not even the checked line is clear (the stroke ran past
+        return None, None  # the pose search's 15 cm: a knife turning broadside; or no pose was clear)
     return cands[-1]
 
 
@@ -237,7 +241,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     if pose.travel > zt + 1e-6:  # over a tall neighbour: up first (push_pose.travel_z)
         zt = pose.travel
         _rise(rig, zt, allowed)
-    rig.yaw = pose.yaw
+    rig.yaw, rig.tilt = pose.yaw, pose.roll  # a side lean is kept up to the rise (push_way.side_leans)
     ph.set_fingers(pose.fingers)
     rig.go(ph.tcp_pos(), pose.mat, allowed=allowed)  # turn and pitch up here, clear of the object
     rig.line([pose.drop[0], pose.drop[1], zt], allowed=allowed, step=0.06, mat=pose.mat)

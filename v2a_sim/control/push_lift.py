@@ -8,7 +8,7 @@ import numpy as np
 
 from . import ik as ik_mod
 from .push_pose import Pose
-from .push_way import _first_hit
+from .push_way import _first_hit, leaning_rise
 
 SPEED_IN = 0.15  # m/s: the hand's moves at push height out of contact (in to the face, back off)
 BACK_OFF_M, BACK_MAX_M = 0.015, 0.1  # after the stroke the hand backs off at least and at most this far
@@ -41,7 +41,10 @@ def _rise(rig, zt: float, allowed) -> None:
     """Straight up to zt (IK waypoints 6 cm apart), the hand pointing down at its yaw, else at the
     nearest yaw (15-degree steps, all round) at which IK reaches every waypoint (near the base or at the far
     corners a stroke can end where the arm reaches the table but not the way up at that yaw). A hand
-    still pitched from the last push rises pitched first and levels at zt (``_rise_pitched``)."""
+    still pitched from the last push rises pitched first and levels at zt (``_rise_pitched``); one
+    lowered leaning rises as ``moves.rise`` takes it (``push_way.leaning_rise``)."""
+    if leaning_rise(rig, zt, allowed):
+        return
     _rise_pitched(rig, zt, allowed)
     p0 = rig.ph.tcp_pos()
     n = max(1, int(math.ceil(abs(zt - p0[2]) / 0.06)))
