@@ -44,11 +44,11 @@ PLAN = "move::3 avoid::1 move::down avoid::0 avoid::1 move::behind"
 @pack_meshes
 @pytest.mark.slow
 def test_push_leaning_sideways_past_a_thermos_lever(monkeypatch):
-    from v2a_sim.control import push
+    from v2a_sim.control import push, push_lift
     from v2a_sim.control.physics import new
     from v2a_sim.control.rollout import rollout
     poses, tilts = [], []
-    search, lean_rise = push._push_pose, push.leaning_rise
+    search, lean_rise = push._push_pose, push_lift.leaning_rise
 
     def spy(rig, *a):
         poses.append(search(rig, *a))
@@ -58,7 +58,7 @@ def test_push_leaning_sideways_past_a_thermos_lever(monkeypatch):
         tilts.append(rig.tilt)
         return lean_rise(rig, *a)
     monkeypatch.setattr(push, "_push_pose", spy)
-    monkeypatch.setattr(push, "leaning_rise", spy_rise)
+    monkeypatch.setattr(push_lift, "leaning_rise", spy_rise)
     ph = new(SCENE)
     out = rollout(ph, "push_dir", [3], {"direction": "behind"}, PLAN + " move::up")
     assert tilts and tilts[0] != 0.0  # the descent leaned: the push's rise kept its lean
@@ -111,7 +111,7 @@ def test_the_stroke_ends_before_a_pose_the_check_says_touches(monkeypatch):
     """A knife pushed end-on towards a coffee maker turns broadside and the stroke runs past the pose
     search's 15 cm; where not even the checked push line is clear (link 7 would meet the coffee maker
     20 cm up) the stroke ends, judged by how far the knife went (dev sample, test scene 452)."""
-    from v2a_sim.control import push
+    from v2a_sim.control import push, push_lift
     from v2a_sim.control.physics import new
     from v2a_sim.control.rollout import rollout
     steer, got = push._steer_pose, []
