@@ -15,6 +15,7 @@ from engine import catalogue
 from engine.scene import DIRECTIONS
 
 from .descent import lower_at
+from .held_rise import rise_top
 from .place import lower_held
 from .rig import HELD_JOINT_SPEED, HOME, POINT, PhysFail
 
@@ -60,9 +61,10 @@ def rise(rig, allowed, z: float | None = None) -> None:
         elif rig.held >= 0 and rig.grip in ("soft", "hard"):
             # one smooth sweep peaking at 0.45 m/s: 8 cm stop-and-go steps slid a 5 cm glass 13 mm
             # along the 2 cm pads, one sweep peaking at 0.6 m/s 7-9 mm, at 0.45 m/s 3 mm
-            rig.sweep_line([p[0], p[1], z], min(speed, 0.45), allowed)
-        else:
-            rig.line([p[0], p[1], z], speed=speed, allowed=allowed, step=0.08)
+            rig.sweep_line(rise_top(rig, p, z, allowed), min(speed, 0.45), allowed)
+        else:  # held: slanted off a standing open lid where straight up meets it (held_rise.py)
+            rig.line(rise_top(rig, p, z, allowed) if rig.held >= 0 else [p[0], p[1], z], speed=speed,
+                     allowed=allowed, step=0.08)
 
 
 def held_travel_z(rig) -> float:
