@@ -7,6 +7,8 @@ instead of moving back over the middle.  Outcomes are read from the simulated st
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -129,3 +131,53 @@ def test_suction_check_runs_the_cup_out():
                               descent.CUP_OPENING, 0.0)
     out = rollout(new(rec), "pick_up", [2], {}, "move::2 avoid::0 avoid::1 move::down grasp::attach move::up")
     assert out["physical"]["success"], out["physical"]
+
+
+GLASS_BY_KETTLE = (("kettle1", 0.4601, 0.0866, 1.76, "large"), ("glass4", 0.3212, 0.018, 4.86, "large"))
+
+
+def test_straddle_beside_a_kettle_lever_keeps_room_to_spare():
+    """glass4 5.7 cm from a kettle (the test split's scene 648, beyond the clearance, so the hand minds it):
+    every pointing-down straddle meets the kettle's lever or passes it by under 2.5 mm (the check's margin
+    was not applied: MuJoCo prunes pairs by body margins, 0 for the arm), and the one taken met the lever.
+    The descent's check now raises the arm bodies' margins too, and a straddle asks every pointing-down and
+    leaning pose for that room before any without it: the pose taken clears the kettle by ROOMY[-1]."""
+    from v2a_sim.control import descent, tilt
+    rec = scene(*GLASS_BY_KETTLE)
+    ph = new(rec)
+    assert geo.engine_gap(ph, 1, 0) > geo.clearance()
+    rig = Rig(ph)
+    moves.move_to(rig, 1)
+    top = ph.tcp_pos()[2]
+    z, c = descent.grasp_height(ph, 1), ph.obj_pos(1)
+    above = c[2] + ph.height[1] + 0.04
+    hi = list(np.linspace(top, above, 2 + int((top - above) / 0.08))[:-1])
+    path = [(c[0], c[1], h) for h in [*hi, *np.linspace(above, z, 4)]]
+    yaw, lean = descent._roomy_yaw(rig, 1, frozenset(), path, len(hi), True, 0.08, True, False)
+    assert yaw is not None
+    pts, n_high = tilt.dense(path, len(hi)) if lean else (path, len(hi))
+    assert descent._descent_clear(rig, 1, frozenset(), pts, n_high, yaw, 0.08, descent.ROOMY[-1], mat=tilt.mat(yaw, lean))
+    out = rollout(new(rec), "empty", [1], {}, "move::1 move::down grasp::hard move::up flip")
+    assert out["physical"]["success"], out["physical"]
+
+
+def test_descent_margin_counts_with_the_bodies_raised():
+    """kinematics.path_hits(bodies=True) counts a near miss the geoms' margins alone do not (MuJoCo prunes the
+    pair by the bodies' compiled margins, 0 for the arm), and leaves the model's margins as they were."""
+    from v2a_sim.control import ik as ik_mod
+    rec = scene(*GLASS_BY_KETTLE)
+    ph = new(rec)
+    rig = Rig(ph)
+    moves.move_to(rig, 1)
+    c, mat = ph.obj_pos(1), ik_mod.down_mat(rig.yaw)
+
+    def hits(z, **kw):  # the closed hand held still over the glass, tcp at height z: what it touches but the kettle
+        r = rig.ik.solve([c[0], c[1], z], mat, rig.q)
+        return kinematics.path_hits(rig, [([c[0], c[1], z], mat)], frozenset({0}), fingers=0.0, q0=r.q, **kw)
+
+    zs = c[2] + ph.height[1] + np.arange(0.03, -0.01, -0.001)
+    near = next(z for z, z_lower in zip(zs, zs[1:]) if hits(z) == set() and hits(z_lower) == {1})  # 1 mm off
+    keep = ph.model.body_margin.copy(), ph.model.geom_margin.copy()
+    assert hits(near, margin=0.005, bodies=True) == {1}
+    assert np.array_equal(keep[0], ph.model.body_margin) and np.array_equal(keep[1], ph.model.geom_margin)
+    assert hits(near + 0.02, margin=0.005, bodies=True) == set()

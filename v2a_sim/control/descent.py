@@ -25,6 +25,7 @@ CHECK_MARGIN = 0.005  # m: clearance a descent's kinematic check asks for first 
 # the checked path, lagging the servos or pressed aside by a fingertip, and met a can the check had cleared)
 MARGINS = (CHECK_MARGIN, CHECK_MARGIN / 2, 0.0)  # tried in turn: the roomiest pose first (a glass beside a
 # pot: a yaw checked with 0.1 mm to spare met the pot's rim; one with 2.5 mm passed)
+ROOMY = MARGINS[:2]  # the margins a straddle asks of every pointing-down and leaning pose before any without room
 CUP_OPENING = 0.03  # m: finger opening over a suction grasp: the 2.4 cm cup passes between the pads
 OFFSET_REACH = 0.3  # of an attach-grip part's length: how far along it an off-centre suction spot may be
 OFFSET_REACH_FAR = 0.42  # ... when no spot within OFFSET_REACH is clear at any margin: the wrist (link 6, 8.8 cm
@@ -62,10 +63,9 @@ def lower_at(rig, j: int, avoid) -> dict:
         return [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, low, 4)]], len(hi)
 
     path, n_high = descent(c)
-    yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, MARGINS[:1] if attach else MARGINS)
+    yaw, tilt = _roomy_yaw(rig, j, avoid, path, n_high, free, fingers, straddle, attach)
     if yaw is None and straddle:  # no clear yaw across the narrow side: any yaw the fingers pass the body at
         yaw, c = _wide_straddle(rig, j, avoid, z, descent)
-    tilt = 0.0
     if yaw is None and straddle:  # no pointing-down descent is clear: a hand leaning about its finger axis
         from .tilt import tilted_yaw
         path, n_high = descent(c)
@@ -111,6 +111,21 @@ def lower_at(rig, j: int, avoid) -> dict:
     return out
 
 
+def _roomy_yaw(rig, j: int, avoid, path, n_high: int, free: bool, fingers: float, straddle: bool, attach: bool):
+    """(yaw, lean) of the first descent along ``path`` with room to spare, else (None, 0.0): a straddle asks
+    every pointing-down yaw, then every lean at twice the yaw resolution, for ROOMY before any pose without it
+    (glass4's best pointing-down straddle 5.7 cm from a kettle passed its lever by 0.3 mm and met it; a lean
+    7.5 degrees off the 15-degree grid cleared it by 5 mm); then the pointing-down yaws with no room."""
+    if not straddle:
+        return _clear_yaw(rig, j, avoid, path, free, n_high, fingers, MARGINS[:1] if attach else MARGINS), 0.0
+    from .tilt import tilted_yaw
+    order = _yaw_order(rig, j, avoid, free)
+    yaw = _clear_yaw(rig, j, avoid, path, free, n_high, fingers, ROOMY)
+    fine = order + [rig.near_yaw(y + s * math.pi / 24) for y in order for s in (1, -1)]
+    found = (yaw, 0.0) if yaw is not None else tilted_yaw(rig, j, avoid, path, n_high, fine, margins=ROOMY)
+    return found or (_clear_yaw(rig, j, avoid, path, free, n_high, fingers, MARGINS[len(ROOMY):]), 0.0)
+
+
 def _follow_checked(rig, j: int, checked, mat) -> None:
     """A leaning hand goes down through the very waypoints its check saw (tilt.dense of the descent):
     lines of 4-10 cm steps swung its wrist 0.7 rad between IK waypoints the check never saw, and the
@@ -146,27 +161,8 @@ def _minded(rig, j: int, avoid) -> tuple:
     also stay off j until then); a close neighbour not in ``avoid`` is not looked for."""
     ph = rig.ph
     dont = frozenset({j} | {k for k in range(ph.n) if k != j and not geo.minded_near(ph, j, k, avoid)
-                            and not _far_at_rest(ph, j, k)} | rig.allowed())
+                            and not geo.far_at_rest(ph, j, k)} | rig.allowed())
     return dont, (dont - {j} if j not in rig.allowed() else dont)
-
-
-DRIFT_M, DRIFT_RAD = 0.01, 0.1  # how far a press may have shoved an object that still stands where it was set
-
-
-def _far_at_rest(ph, j: int, k: int) -> bool:
-    """j and k both still stand within a press's drift of their scene poses, where the engine's
-    footprints put them beyond the clearance: the engine's primitives never moved them, so its
-    clearance rule still reads them there.  A kettle twisted 2.3 degrees by the lever press of its
-    own open read 4.3 -> 3.9 cm from the mug beside it, was no longer looked for, and was met."""
-    from engine import geometry as eg
-    rects = []
-    for i in (j, k):
-        o = ph.scene.objects[i]
-        turn = abs((ph.obj_yaw(i) - o.yaw + math.pi) % (2 * math.pi) - math.pi)
-        if np.hypot(*(ph.obj_pos(i)[:2] - [o.x, o.y])) > DRIFT_M or turn > DRIFT_RAD:
-            return False
-        rects.append(eg.rect_footprint(float(o.x), float(o.y), float(o.yaw), *o.bbox[:2]))
-    return float(eg.fp_gap(*rects)) >= geo.clearance()
 
 
 def _clear_yaw(rig, j: int, avoid, path, free: bool, n_high: int = 0, fingers: float = 0.08,
@@ -210,7 +206,7 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     dont, above = _minded(rig, j, avoid)
     poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
     forbid = open_lid_geoms(rig.ph, j)
-    if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin) != set():
+    if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin, bodies=True) != set():
         return False
     if rig.ph.scene.objects[j].aff.grip == "attach" and not _cup_clear(rig, path[-1], mat, dont, fingers, margin):
         return False
@@ -220,7 +216,8 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     width = min(geo.grip_width(rig.ph, j, yaw, path[-1][2] - 0.02), 0.08)
     end = rig.ik.solve(path[-1], mat, rig.q)
     end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
-    return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin) == set()
+    return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin,
+                     bodies=True) == set()
 
 
 def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
@@ -232,7 +229,8 @@ def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
     p = (low[0], low[1], low[2] + CUP_DESCENT)
     end = rig.ik.solve(p, mat, rig.q)
     end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
-    return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXT_M) == set()
+    return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXT_M,
+                     bodies=True) == set()
 
 
 def open_lid_geoms(ph, j: int) -> frozenset:

@@ -259,3 +259,22 @@ def straddle_width(ph, i: int, yaw: float) -> float:
     ex, ey, _ = ph.scene.objects[i].bbox
     a = yaw - ph.obj_yaw(i)
     return abs(ex * math.cos(a)) + abs(ey * math.sin(a))
+
+
+DRIFT_M, DRIFT_RAD = 0.01, 0.1  # how far a press may have shoved an object that still stands where it was set
+
+
+def far_at_rest(ph, j: int, k: int) -> bool:
+    """j and k both still stand within a press's drift of their scene poses, where the engine's
+    footprints put them beyond the clearance: the engine's primitives never moved them, so its
+    clearance rule still reads them there.  A kettle twisted 2.3 degrees by the lever press of its
+    own open read 4.3 -> 3.9 cm from the mug beside it, was no longer looked for, and was met."""
+    from engine import geometry as eg
+    rects = []
+    for i in (j, k):
+        o = ph.scene.objects[i]
+        turn = abs((ph.obj_yaw(i) - o.yaw + math.pi) % (2 * math.pi) - math.pi)
+        if np.hypot(*(ph.obj_pos(i)[:2] - [o.x, o.y])) > DRIFT_M or turn > DRIFT_RAD:
+            return False
+        rects.append(eg.rect_footprint(float(o.x), float(o.y), float(o.yaw), *o.bbox[:2]))
+    return float(eg.fp_gap(*rects)) >= clearance()

@@ -32,7 +32,7 @@ def raised_margins(ph, margin: float, bodies: bool = False):
 
 
 def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0,
-              cup: float | None = None):
+              cup: float | None = None, bodies: bool = False):
     """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
     orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
     joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
@@ -40,9 +40,10 @@ def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=N
     allowed object) count wherever they are.  ``q0``: the joints the path starts from (default the
     current target).  ``margin``: near misses closer than this count as touches (the arm's collision
     margins raised that much for the check only, restored before returning).  ``cup``: the suction
-    cup's extension (m) along the path (default: as it is now)."""
+    cup's extension (m) along the path (default: as it is now).  ``bodies``: the arm bodies' margins
+    raised too, so the margin really counts (MuJoCo prunes pairs by body margins first)."""
     if margin > 0.0:
-        with raised_margins(rig.ph, margin):
+        with raised_margins(rig.ph, margin, bodies):
             return path_hits(rig, poses, allowed, fingers, forbid, q0, cup=cup)
     import mujoco
     from . import ik as ik_mod

@@ -96,5 +96,5 @@ def _rim_close_clear(rig, j: int, avoid, p, yaw: float, margin: float) -> bool:
     end = rig.ik.solve(p, mat, rig.q)
     end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
     dont = _minded(rig, j, avoid)[0]
-    return all(path_hits(rig, [(p, mat, dont)], dont, fingers=w, q0=end.q, margin=margin) == set()
+    return all(path_hits(rig, [(p, mat, dont)], dont, fingers=w, q0=end.q, margin=margin, bodies=True) == set()
                for w in (0.05, 0.02))

@@ -52,12 +52,12 @@ def tilted_wide(rig, j: int, avoid, z: float, descent):
     return None
 
 
-def tilted_yaw(rig, j: int, avoid, path, n_high: int, order, fingers: float = 0.08):
+def tilted_yaw(rig, j: int, avoid, path, n_high: int, order, fingers: float = 0.08, margins=None):
     """(yaw, tilt) of the first lean in TILTS (either side) and yaw in ``order`` whose descent along
-    ``path`` checks clear (with the check's margins, the roomiest first); None when none does."""
+    ``path`` checks clear (with the check's margins, or ``margins``, the roomiest first); None when none does."""
     from .descent import MARGINS, _descent_clear
     path, n_high = dense(path, n_high)
-    for margin in MARGINS:
+    for margin in (MARGINS if margins is None else margins):
         for t in TILTS:
             for yaw in order:
                 for s in (1.0, -1.0):
