@@ -169,13 +169,13 @@ def test_descent_margin_counts_with_the_bodies_raised():
     ph = new(rec)
     rig = Rig(ph)
     moves.move_to(rig, 1)
-    c, mat = ph.obj_pos(1), ik_mod.down_mat(rig.yaw)
+    c, mat = ph.obj_pos(1) + [min(ph.scene.objects[1].bbox[:2]) / 2 - 0.006, 0.0, 0.0], ik_mod.down_mat(rig.yaw)
 
-    def hits(z, **kw):  # the closed hand held still over the glass, tcp at height z: what it touches but the kettle
+    def hits(z, **kw):  # the closed hand held still over the glass's rim, tcp at height z: what it touches but the kettle
         r = rig.ik.solve([c[0], c[1], z], mat, rig.q)
         return kinematics.path_hits(rig, [([c[0], c[1], z], mat)], frozenset({0}), fingers=0.0, q0=r.q, **kw)
 
-    zs = c[2] + ph.height[1] + np.arange(0.03, -0.01, -0.001)
+    zs = c[2] + ph.height[1] + np.arange(0.03, -0.02, -0.001)
     near = next(z for z, z_lower in zip(zs, zs[1:]) if hits(z) == set() and hits(z_lower) == {1})  # 1 mm off
     keep = ph.model.body_margin.copy(), ph.model.geom_margin.copy()
     assert hits(near, margin=0.005, bodies=True) == {1}
