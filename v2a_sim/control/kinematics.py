@@ -33,7 +33,8 @@ def raised_margins(ph, margin: float, bodies: bool = False):
 
 def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=None, margin: float = 0.0,
               cup: float | None = None, bodies: bool = False):
-    """Objects outside ``allowed`` the arm would touch moving through ``poses`` ((tcp point,
+    """Objects outside ``allowed`` the arm would touch moving through ``poses`` (up to the first sample
+    where it touches any: callers ask whether the path is clear) ((tcp point,
     orientation[, allowed here]) tuples): a kinematic check on a scratch copy of the state, every link, with the
     joint-space path between IK solutions sampled every 0.25 rad as the controller interpolates
     it; None when a pose is out of reach.  Contacts with the geoms ``forbid`` (an open lid of an
@@ -74,5 +75,7 @@ def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=N
                 pair = ph._arm_pair_l
                 hits.update(pair[a][b] for a, b in d.contact.geom[:d.ncon].tolist()
                             if (a in forbid or b in forbid) and pair[a][b] >= 0)
+            if hits:  # the path is not clear: the rest is not looked at
+                return hits
         q = np.asarray(r.q, float)
     return hits
