@@ -30,6 +30,11 @@ class Contacts:
     def arm_touches(self, data=None) -> set:
         """Objects any arm geom is in contact with (one table lookup over the active contacts).
 
+        A contact counts when the solver makes it active (distance below its ``includemargin``): the
+        suction cup's 4 mm gap makes MuJoCo list it up to 4 mm beyond its margin as an inactive contact
+        (no force), and counted, a cup 5.3 mm off a lid's lever read as ``touched``.  The arm's other
+        geoms have no gap, so for them (and a check's raised margins) nothing changes.
+
         ``data``: another MjData of this model (a scratch copy for kinematic checks after
         ``mj_fwdPosition``) instead of the simulation's.
         """
@@ -38,8 +43,14 @@ class Contacts:
         if n == 0:
             return set()
         pair = self._arm_pair_l  # plain lists: cheaper than numpy on the few contacts right after mj_step
-        out = {pair[a][b] for a, b in d.contact.geom[:n].tolist()}
+        geoms = d.contact.geom[:n].tolist()
+        out = {pair[a][b] for a, b in geoms}
         out.discard(-1)
+        if out:  # only then read which of them are active
+            c = d.contact
+            live = (c.dist[:n] < c.includemargin[:n]).tolist()
+            out = {pair[a][b] for (a, b), on in zip(geoms, live) if on}
+            out.discard(-1)
         return out
 
     def object_touches(self, i: int) -> set:
