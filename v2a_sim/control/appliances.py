@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from . import geometry as geo
+from . import ik as ik_mod
 from .hands import _lowered_empty
 from .moves import controller
 from .rig import PhysFail
@@ -47,7 +48,8 @@ def press_button(rig, _=None) -> dict:
     clear = max(ph.tcp_pos()[2], ph.obj_pos(i)[2] + ph.height[i] + 0.03)
     rig.line([*ph.tcp_pos()[:2], clear], allowed=rig.allowed(i))
     out = bpos[:2] - ph.obj_pos(i)[:2]  # the hand's long (finger) axis along the body, not into it
-    rig.turn(math.atan2(out[1], out[0]) + math.pi / 2, allowed=rig.allowed(i))
+    way = [[*ph.tcp_pos()[:2], clear], [bpos[0], bpos[1], clear], [bpos[0], bpos[1], top - 0.012]]
+    rig.turn(_press_yaw(rig, math.atan2(out[1], out[0]) + math.pi / 2, way), allowed=rig.allowed(i), exact=True)
     rig.go([bpos[0], bpos[1], clear], allowed=rig.allowed(i))
     bgeom = ph.model.geom(b[:-len("_slide")] + "_collision").id
     z = clear
@@ -69,6 +71,17 @@ def press_button(rig, _=None) -> dict:
         raise PhysFail("not_pressed", f"the button of object {i} travelled only {peak * 1000:.1f} mm")
     rig.switch[i] = not was
     return {"travel_mm": round(peak * 1000, 2), "on": rig.switch[i]}
+
+
+def _press_yaw(rig, yaw: float, way) -> float:
+    """Of the two finger yaws along the body (yaw, yaw + pi), the nearer the hand's that IK reaches
+    pointing down at every point of the press's way, else the other if it does, else the nearer:
+    beside the base (0.44, -0.13 to -0.18 m) the nearer one was past joint 7's range over the button."""
+    near = rig.yaw + (yaw - rig.yaw + math.pi / 2) % math.pi - math.pi / 2
+    for y in (near, near + math.pi if near < rig.yaw else near - math.pi):
+        if all(rig.reaches(p, ik_mod.down_mat(y)) for p in way):
+            return y
+    return near
 
 
 def _body_in_the_way(rig, i: int, bgeom: int) -> None:

@@ -143,7 +143,7 @@ class Rig:
             r = r2 if r2.pos_err + r2.rot_err < r.pos_err + r.rot_err else r
         if not r.ok:
             raise PhysFail("unreachable", f"no arm pose reaches tcp {np.round(pos, 3).tolist()}"
-                           f" (residual {r.pos_err * 1000:.0f} mm)")
+                           f" (residual {r.pos_err * 1000:.0f} mm, {r.rot_err:.2f} rad)")
         return r.q
 
     def joint_move(self, q_goal, duration: float, allowed=frozenset(), watch=True) -> None:
