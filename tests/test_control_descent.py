@@ -181,3 +181,26 @@ def test_descent_margin_counts_with_the_bodies_raised():
     assert hits(near, margin=0.005, bodies=True) == {1}
     assert np.array_equal(keep[0], ph.model.body_margin) and np.array_equal(keep[1], ph.model.geom_margin)
     assert hits(near + 0.02, margin=0.005, bodies=True) == set()
+
+
+def test_only_a_straddle_check_raises_the_body_margins(monkeypatch):
+    """A finger straddle's descent check counts its margin (the bodies' margins raised); a hover's (before
+    open, press_button, a push) keeps the geoms' alone, whose choices the lid, button and push controllers
+    were built on (counted there, 9 plans of test 4501-5500 failed that had passed)."""
+    from v2a_sim.control import descent
+    seen = []
+    real = descent.path_hits
+
+    def spy(*a, **kw):
+        seen.append(kw.get("bodies", False))
+        return real(*a, **kw)
+    monkeypatch.setattr(descent, "path_hits", spy)
+    ph = new(scene(*GLASS_BY_KETTLE))
+    for j, straddled in ((0, False), (1, True)):  # the kettle: a hover (its lid); the glass: a straddle
+        assert geo.straddles(ph, j) == straddled
+        rig = Rig(ph)
+        moves.move_to(rig, j)
+        seen.clear()
+        descent.lower_at(rig, j, frozenset())
+        assert seen and set(seen) == {straddled}, (j, seen)
+        moves.rise(rig, rig.allowed())

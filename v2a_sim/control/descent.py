@@ -195,20 +195,27 @@ def _yaw_order(rig, j: int, avoid, free: bool) -> list:
 
 
 def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: float = 0.08,
-                   margin: float = 0.0, sweep: bool = True, mat=None) -> bool:
+                   margin: float = 0.0, sweep: bool = True, mat=None, bodies: bool | None = None) -> bool:
     """The descent along ``path`` at finger yaw ``yaw`` is reachable (its last pose and the one
     above the object, from the current or the rest posture, as the IK-only choice) and keeps
-    every link off what the lowering minds."""
+    every link off what the lowering minds.  ``bodies`` (default: for a finger straddle) raises the
+    arm bodies' margins too, so the margin really counts (``kinematics.path_hits``); a hover's and a
+    suction descent's checks keep the geoms' margins alone: counted there, the margin turned the
+    hand to other yaws before ``open``, ``press_button`` and pushes, and on test 4501-5500 a pot's
+    lid fell back, a press and a push went out of reach and an open ran past its time (9 plans)."""
     from . import ik as ik_mod
+    if bodies is None:
+        bodies = geo.straddles(rig.ph, j) and rig.ph.scene.objects[j].aff.grip != "attach"
     mat = ik_mod.down_mat(yaw) if mat is None else mat  # a leaning hand (tilt.py) passes its own
     if not all(rig.reaches(p, mat) for p in (path[-1], path[n_high])):
         return False
     dont, above = _minded(rig, j, avoid)
     poses = [(p, mat, above) for p in path[:-1]] + [(path[-1], mat, dont)]
     forbid = open_lid_geoms(rig.ph, j)
-    if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin, bodies=True) != set():
+    if path_hits(rig, poses, dont, fingers=fingers, forbid=forbid, margin=margin, bodies=bodies) != set():
         return False
-    if rig.ph.scene.objects[j].aff.grip == "attach" and not _cup_clear(rig, path[-1], mat, dont, fingers, margin):
+    if rig.ph.scene.objects[j].aff.grip == "attach" and not _cup_clear(rig, path[-1], mat, dont, fingers, margin,
+                                                                        bodies):
         return False
     if not sweep or not geo.straddles(rig.ph, j):
         return True
@@ -217,10 +224,10 @@ def _descent_clear(rig, j: int, avoid, path, n_high: int, yaw: float, fingers: f
     end = rig.ik.solve(path[-1], mat, rig.q)
     end = end if end.ok else rig.ik.solve(path[-1], mat, ik_mod.REST)
     return path_hits(rig, [(path[-1], mat, dont)], dont, fingers=width, forbid=forbid, q0=end.q, margin=margin,
-                     bodies=True) == set()
+                     bodies=bodies) == set()
 
 
-def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
+def _cup_clear(rig, low, mat, dont, fingers: float, margin: float, bodies: bool = False) -> bool:
     """The suction cup run out at the hover pose (CUP_DESCENT above ``low``), as grasp::attach does, keeps
     off what the lowering minds: the 2.4 cm cup reaches to the part's top and overhangs a fork's edge by
     4 mm; the check with the cup retracted (its face 4.5 cm over the tcp) passed a fork 5 mm from a
@@ -230,7 +237,7 @@ def _cup_clear(rig, low, mat, dont, fingers: float, margin: float) -> bool:
     end = rig.ik.solve(p, mat, rig.q)
     end = end if end.ok else rig.ik.solve(p, mat, ik_mod.REST)
     return path_hits(rig, [(p, mat, dont)], dont, fingers=fingers, q0=end.q, margin=margin, cup=CUP_EXT_M,
-                     bodies=True) == set()
+                     bodies=bodies) == set()
 
 
 def open_lid_geoms(ph, j: int) -> frozenset:

@@ -82,7 +82,7 @@ def _clear_rim(rig, j: int, avoid, order, c, r: float, top: float) -> tuple:
             hi = list(np.linspace(z0, above, 2 + int((z0 - above) / 0.08))[:-1]) if z0 > above + 0.02 else []
             path = [(xy[0], xy[1], h) for h in [*hi, *np.linspace(above, top - RIM_DEPTH, 4)]]
             for yy in sorted((near(a), near(a + math.pi)), key=lambda y: abs(y - rig.yaw)):
-                if _descent_clear(rig, j, avoid, path, len(hi), yy, 0.08, margin, sweep=False) \
+                if _descent_clear(rig, j, avoid, path, len(hi), yy, 0.08, margin, sweep=False, bodies=True) \
                         and _rim_close_clear(rig, j, avoid, path[-1], yy, margin):
                     return a, yy
     return None, None
