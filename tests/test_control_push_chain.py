@@ -85,23 +85,3 @@ def test_flat_parts_are_the_ones_backed_off_from():
     from v2a_sim.control.tipping import flat
     assert flat(new(_one("fork1", 0.0)), 0) and flat(new(_one("baking_tray1", 0.0)), 0)
     assert not flat(new(_one("mug2", 0.0)), 0) and not flat(new(_one("soda_can", 0.0)), 0)
-
-
-def test_thin_parts_start_behind_their_outline():
-    """The centred stroke of a part thinner than THIN_M (the pads run under its top) starts behind
-    its outline within the fingers' width, a knife 16 degrees off its length about twice the push
-    line's reach; a spoon (12 mm, pushed at its end from the line's reach) keeps the line's."""
-    from v2a_sim.control import geometry as geo
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.push import _start_depth
-    from v2a_sim.control.tipping import THIN_M, trailing
-    u = np.array([0.0, -1.0])
-    ph = new(_one("knife1", math.radians(16)))
-    c = ph.obj_pos(0)[:2]
-    assert ph.height[0] < THIN_M
-    assert _start_depth(ph, 0, c, u) == pytest.approx(trailing(ph, 0, c, u))
-    assert _start_depth(ph, 0, c, u) > 1.8 * geo._radius_towards(ph, 0, c - u)
-    ph = new(_one("spoon1", math.radians(16)))
-    c = ph.obj_pos(0)[:2]
-    assert ph.height[0] >= THIN_M
-    assert _start_depth(ph, 0, c, u) == pytest.approx(geo._radius_towards(ph, 0, c - u))

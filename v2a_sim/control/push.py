@@ -20,7 +20,7 @@ from .moves import STEP, in_workspace
 from .push_pose import CHECK_MARGIN, PUSH_GAP, Pose, _first_hit, _mat, _push_pose
 from .push_lift import SPEED_IN, _back_off, _rise
 from .rig import PhysFail
-from .tipping import THIN_M, base_lever, flat, slender, trailing
+from .tipping import base_lever, flat, slender
 
 SPEED_PUSH = 0.08  # m/s in contact (SPEED_IN: to just short of the face)
 SPEED_SLENDER, NARROW_FOOT = 0.03, 0.02  # m/s in contact with a slender part whose foot reaches less than 2 cm
@@ -201,19 +201,6 @@ def _check_blocked(ph, i: int, ride) -> None:
         raise PhysFail("blocked", f"pushed object {i} ran into object(s) {sorted(hit)}")
 
 
-def _start_depth(ph, i: int, c, u) -> float:
-    """How far behind its centre c the centred stroke's fingers start (before PUSH_GAP): the
-    footprint's reach on the push line; for a part thinner than THIN_M, under whose top the pads
-    run, its reach within the fingers' width (``trailing``): a knife 16 degrees off the push
-    reached 3.5 cm on the line and 7.5 cm within it, and the pads came down on the blade (pressed
-    it 8.6 N, slid it 3.9 cm along, 3.3 cm aside). A thicker spoon or fork keeps the line's: the
-    pads meeting its end there slid it one step at every yaw on a free table (behind its end, the
-    face met a slanted spoon's side and turned it 35 degrees)."""
-    if ph.height[i] < THIN_M:
-        return trailing(ph, i, c, u)
-    return geo._radius_towards(ph, i, np.asarray(c) - u)
-
-
 def push(rig, d: str, u: np.ndarray) -> dict:
     ph = rig.ph
     if rig.held >= 0:
@@ -230,7 +217,7 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     rig.avoid = frozenset()
     ride = riders(ph, i)
     allowed = rig.allowed(i, *ride)
-    back = _start_depth(ph, i, c0[:2], u) + PUSH_GAP
+    back = geo._radius_towards(ph, i, c0[:2] - u) + PUSH_GAP
     start = c0[:2] - u * back
     zt = max(c0[2] + ph.height[i] + 0.05, ph.tcp_pos()[2])  # 3 cm: a thermos's top met the pitching hand
     _rise(rig, zt, allowed)

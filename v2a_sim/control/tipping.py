@@ -46,7 +46,8 @@ def trailing(ph, i: int, c, u, o: float = 0.0) -> float:
     rectangle cut to that band and on the collision outline, whichever lies farther (the ray along
     the line alone is short for a slanted part: a baking tray turned 24 degrees reached 7.7 cm
     behind its centre on the line and 10.4 cm at its corner, 5.8 cm off it). Where strokes off the
-    centre line start (``push_pose._deeper``) and a thin part's centred one (``push._start_depth``)."""
+    centre line start (``push_pose._deeper``); the centred stroke keeps the ray's start (behind a
+    slanted spoon's end its face met the spoon's side, turned it and slid it 3.5 cm aside)."""
     u = np.asarray(u, float)
     n = np.array([-u[1], u[0]])
     ex, ey = ph.scene.objects[i].bbox[:2]
