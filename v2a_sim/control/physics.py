@@ -37,13 +37,8 @@ def advance(m, d, arm, prev, probe=None) -> np.ndarray:
     calls this too, so it replays the same motion.  ``probe`` (or None) is called after every
     physics step: a read-out sampled once a tick aliases what rings at the tick's rate."""
     new = d.ctrl[arm].copy()
-    if np.array_equal(new, prev):
-        if probe is None:
-            mujoco.mj_step(m, d, nstep=SUBSTEPS)
-        else:
-            for _ in _FRACS:
-                mujoco.mj_step(m, d)
-                probe()
+    if probe is None and np.array_equal(new, prev):
+        mujoco.mj_step(m, d, nstep=SUBSTEPS)
         return new
     step = new - prev
     for f in _FRACS:
