@@ -59,11 +59,9 @@ def _hits(rig, p, q, allowed) -> bool:
     open lids counted ``LID_GAP_M`` wider; contacts already there at ``p`` do not count; a pose out
     of IK's reach counts as a hit."""
     from . import ik as ik_mod
-    from .kinematics import _POSE_DATA
+    from .kinematics import scratch_data
     ph = rig.ph
-    d = _POSE_DATA.get(ph)
-    if d is None:
-        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    d = scratch_data(ph)
     p, q = np.asarray(p, float), np.asarray(q, float)
     n = max(1, int(math.ceil(float(np.linalg.norm(q - p)) / CHECK_STEP_M)))
     mat, qa = ik_mod.down_mat(rig.yaw), np.asarray(rig.q, float)

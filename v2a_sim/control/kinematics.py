@@ -12,6 +12,15 @@ import numpy as np
 _POSE_DATA = weakref.WeakKeyDictionary()  # Physics -> a scratch MjData for kinematic checks
 
 
+def scratch_data(ph):
+    """The scratch MjData of ``ph``'s model the kinematic checks pose the arm in (made once per Physics)."""
+    d = _POSE_DATA.get(ph)
+    if d is None:
+        import mujoco
+        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    return d
+
+
 @contextmanager
 def raised_margins(ph, margin: float, bodies: bool = False):
     """The arm's collision margins raised to at least ``margin`` inside the block, restored after it,
@@ -49,9 +58,7 @@ def path_hits(rig, poses, allowed, fingers: float | None = None, forbid=(), q0=N
     import mujoco
     from . import ik as ik_mod
     ph = rig.ph
-    d = _POSE_DATA.get(ph)
-    if d is None:
-        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    d = scratch_data(ph)
     q, hits = np.asarray(rig.q if q0 is None else q0, float), set()
     d.qpos[:] = ph.data.qpos
     if fingers is not None:

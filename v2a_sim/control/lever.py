@@ -82,9 +82,9 @@ def _lid_hits(rig, i: int, path, mat, angles, side: float) -> bool:
     rig solves) with object i's lid turned to ``angles``, meets a lid geom other than the lever it
     presses: a kinematic check on path_hits' scratch copy, joint paths sampled every 0.25 rad."""
     import mujoco
-    from .kinematics import _POSE_DATA
+    from .kinematics import scratch_data
     ph = rig.ph
-    m, d = ph.model, _POSE_DATA[ph]
+    m, d = ph.model, scratch_data(ph)
     body = m.jnt_bodyid[m.joint(ph.twin.objects[i].lid_hinge).id]
     lever = m.geom(f"{ph.twin.objects[i].body}_lid_lever_{'l' if side > 0 else 'r'}_collision").id
     lid = set(np.nonzero(m.geom_bodyid == body)[0].tolist()) - {lever}

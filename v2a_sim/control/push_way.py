@@ -9,7 +9,7 @@ import numpy as np
 
 from . import geometry as geo
 from . import ik as ik_mod
-from .kinematics import _POSE_DATA, raised_margins
+from .kinematics import raised_margins, scratch_data
 from .tipping import BODY_DZ, TIP_DZ, Z_LOW
 
 TRAVEL_CLEAR = 0.03  # the hand turns and crosses this far above the tops of the tall neighbours under its way
@@ -34,9 +34,7 @@ def _first_hit(rig, poses, fingers: float = 0.0, margin: float = 0.0) -> int:
             return _first_hit(rig, poses, fingers)
     import mujoco
     ph = rig.ph
-    d = _POSE_DATA.get(ph)
-    if d is None:
-        d = _POSE_DATA[ph] = mujoco.MjData(ph.model)
+    d = scratch_data(ph)
     q = np.asarray(rig.q, float)
     d.qpos[:] = ph.data.qpos
     d.qpos[ph.finger_qadr] = fingers
