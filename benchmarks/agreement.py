@@ -1,4 +1,4 @@
-"""Agreement of the symbolic and the physical verdicts against issue #6's targets.
+"""Agreement of the symbolic and the physical verdicts against the project's targets.
 
 Runs the ``v2a compare`` sweep (ground-truth plans and ``--corrupt`` corrupted copies of the
 first ``--limit`` valid instructions of a split) and prints one JSON line: both agreements, the

@@ -15,7 +15,7 @@ same worlds, so it measures the prefix-trie memo, not the rules. The baseline
 is a bare frozenset replay of the same plans (one set update per token), run
 right after each pass: ``ratio_vs_frozenset_replay`` is best against best,
 ``ratio_median_of_passes`` the median of each pass's own ratio. Prints one
-JSON line. Targets (issue 2): >= 100,000 plans/s checked, >= 500 shortest plans/s.
+JSON line. Targets: >= 100,000 plans/s checked, >= 500 shortest plans/s.
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Push mechanisms found on failed fresh-test pushes (session 7): where a stroke off the centre line
+"""Push mechanisms found on failed pushes of the paper test split: where a stroke off the centre line
 starts, a pitched hand's rise before a chained push, and the back-off from a flat part.
 
 Invariants: an off-centre stroke starts behind the farthest point of the part within the fingers'

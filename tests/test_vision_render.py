@@ -115,7 +115,7 @@ def test_infer_from_one_rendered_scene_file(rendered, checkpoint, tmp_path):
 
 
 def test_inferred_scenes_feed_evaluate_through_a_model(checkpoint, tmp_path, capsys):
-    """Issue 7's chain: render a dataset split, infer its scenes, a model plans on them, and
+    """The perception chain: render a dataset split, infer its scenes, a model plans on them, and
     `v2a evaluate` judges the plans (mapped through gt_index) on the ground-truth scenes."""
     from models import fixture
     from v2a_sim import cli

@@ -125,10 +125,9 @@ def _alarm(signum, frame):
 def solve_guarded(world, task: str, targets, params):
     """planner.solve, or None when it runs past PLANNER_TIMEOUT_S.
 
-    Work-around for an engine bug (reported): releasing a held object over an
-    object that rests in or on it makes a support cycle, after which
-    ``world.group``/``enclosing_closed`` loop forever. A search that reaches
-    such a state never returns; we skip the sample and count it.
+    A guard on every search: a sample whose search runs past it is skipped and
+    counted (``planner_timeouts``). The engine refuses the release that would make a
+    support cycle; the guard stays because the generator's draws depend on it.
     """
     if threading.current_thread() is not threading.main_thread():
         return planner.solve(world, task, targets, params)
@@ -145,7 +144,7 @@ def solve_guarded(world, task: str, targets, params):
 
 def _cycle_hazard(world, task: str, targets) -> bool:
     """stack(A, B) with B an open container A fits in: A would land inside, never on top, so
-    the search runs deep and meets the support-cycle bug. Skipped deterministically."""
+    the search runs deep. Skipped deterministically (docs/dataset.md)."""
     if task != "stack":
         return False
     a, b = targets

@@ -1,6 +1,6 @@
 """The Panda-style arm: names, limits and the home pose of ``assets/panda.xml``.
 
-Controllers (issue 6) address the arm only through these names:
+Controllers address the arm only through these names:
 7 position-controlled joints ``joint1..7`` (actuators ``actuator1..7``), a
 force-limited parallel gripper (slide joints ``finger_joint1/2``, position
 actuators ``finger_left``/``finger_right``, 0..0.04 m each, so 0..0.08 m
