@@ -15,7 +15,7 @@ from pathlib import Path
 from . import baselines, data, metrics
 from .report import headline_row, TABLE_HEAD
 
-# Table 6 of the paper, in %, E as a ratio (V2A_SPEC.md section 7).
+# Table 6 of the paper, in %, E as a ratio (docs/spec.md section 7).
 PAPER = (("paper: Text LSTM (test)", {"SR": .321, "VSR": .031, "ISR": .611, "HSR": .059, "E_score": 1.09,
                                       "A_acc": .124}),
          ("paper: MAM, GT attributes (test)", {"SR": .449, "VSR": .249, "ISR": .650, "HSR": .360,
