@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: install demo test test-quick bench clean
+.PHONY: install demo test test-quick bench reproduce clean
 
 install: $(STAMP)
 
@@ -28,6 +28,10 @@ test-quick: install
 
 bench: install
 	for b in benchmarks/*.py; do $(BIN)/python $$b || exit 1; done
+
+PRESET ?= medium
+reproduce: install
+	$(BIN)/python -m v2a_sim.cli reproduce --preset $(PRESET) --out results/$(PRESET)
 
 clean:
 	rm -rf $(VENV) build *.egg-info
