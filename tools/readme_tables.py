@@ -42,4 +42,9 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from engine.errors import V2AError
+    try:
+        sys.exit(main())
+    except V2AError as exc:
+        print(f"readme_tables: error: {exc}", file=sys.stderr)
+        sys.exit(2)

@@ -18,7 +18,7 @@ from engine.errors import V2AError
 
 from .summary import TABLES, provenance
 
-BLOCK = re.compile(r"(<!-- results:([\w.-]+):(\w+) -->\n)(.*?)(<!-- /results -->)", re.S)
+BLOCK = re.compile(r"^(<!-- results:([\w.-]+):(\w+) -->\n)(.*?)^(<!-- /results -->)", re.S | re.M)
 
 
 def render(run: str, table: str, results: Path) -> str:
