@@ -6,7 +6,7 @@ from typing import NamedTuple
 from . import tasks as tasks_mod
 from .errors import ParseError
 from .primitives import PRIMITIVES, Fail
-from .tokens import INVALID, parse_token, split, vocabulary
+from .tokens import INVALID, PLAN_MAX, parse_token, split, vocabulary
 from .world import State, World
 
 
@@ -61,6 +61,8 @@ def check(w: World, plan, task: str | None = None, targets=(), params=None) -> V
             return _judge_invalid(w, t, targets, params)
         if not toks:
             raise ParseError("the plan is empty; write INVALID for an impossible instruction")
+        if len(toks) > PLAN_MAX:
+            raise ParseError(f"the plan has {len(toks)} tokens; at most {PLAN_MAX} are read")
         vocab = _VOCAB.get(w.n) or _vocab(w.n)
         try:
             known = vocab.issuperset(toks)  # every token valid here: nothing to report

@@ -6,6 +6,7 @@ so ``front`` is +x, ``behind`` -x, ``left`` -y and ``right`` +y.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -52,12 +53,18 @@ class Scene:
     objects: tuple
     name: str = ""
     raw: dict | None = None  # the record as read, kept so it is written back unchanged
+    rels: dict | None = None  # a SHOP-VRB / MuBlE file's own ``relationships`` (relation -> tuples)
 
     def __len__(self) -> int:
         return len(self.objects)
 
     def relate(self, i: int, relation: str) -> tuple:
-        """Indices j that stand ``relation`` of object i (CLEVR convention)."""
+        """Indices j that stand ``relation`` of object i (CLEVR convention).
+
+        A generator's file brings its own relationships (computed from its camera's
+        directions); they are honoured as written. Otherwise they follow from the frame."""
+        if self.rels is not None:
+            return self.rels[relation][i]
         dx, dy = DIRECTIONS[relation]
         a = self.objects[i]
         return tuple(o.index for o in self.objects
@@ -65,6 +72,18 @@ class Scene:
 
     def relationships(self) -> dict:
         return {r: [list(self.relate(i, r)) for i in range(len(self))] for r in RELATIONS}
+
+
+# Physical ranges every scene is checked against before anything is built from it (docs/dataset.md,
+# "Scene formats and validation"). The table top is x -0.15..1.05, y -0.6..0.6 (v2a_sim.sim.scene).
+TABLE_X = (-0.15, 1.05)
+TABLE_Y = (-0.6, 0.6)
+HEIGHT_Z = (-0.05, 1.0)  # an object's bottom centre: on the table, or held at most a metre above it
+EXTENT_M = (0.001, 1.0)  # every bbox extent: a millimetre to a metre
+SCALE = (0.01, 10.0)
+WEIGHT_G = (0.01, 100_000.0)  # grams: 10 mg to 100 kg
+MAX_OBJECTS = 10  # the models' object slots (models.vocab.Vocab.max_objects) and the twin's labels
+TEXT_MAX = 200  # longest string field
 
 
 def _category(catalogue, file: str, name: str) -> str:
@@ -82,45 +101,172 @@ def _stem(path: str) -> str:
 
 
 def _yaw(q) -> float:
-    w, _, _, z = (float(v) for v in q)
+    w, _, _, z = q
     return 2.0 * math.atan2(z, w)
 
 
-def _object(catalogue, i: int, d: dict) -> SceneObject:
-    if not isinstance(d, dict):
-        raise SceneError(f"object {i} is not a JSON object")
-    file = _stem(str(d.get("file", d.get("shape_file", "")))) or str(d.get("name", "")).replace(" ", "_")
+_isfinite = math.isfinite
+
+
+def _bad(where: str, key: str, why: str) -> SceneError:
+    return SceneError(f"{where} field {key!r} {why}")
+
+
+def _number(v, where: str, key: str, lo: float | None = None, hi: float | None = None) -> float:
+    """A finite JSON number (not a boolean), optionally within [lo, hi]."""
+    t = type(v)
+    if t is not float and t is not int:
+        raise _bad(where, key, f"must be a number, not {_kind(v)}")
+    if t is int and not -10**15 < v < 10**15:
+        raise _bad(where, key, "is out of range")
+    v = float(v)
+    if not _isfinite(v):
+        raise _bad(where, key, f"must be finite, not {v}")
+    if lo is not None and not lo <= v <= hi:
+        raise _bad(where, key, f"is {v:g}, outside {lo:g}..{hi:g}")
+    return v
+
+
+_NUMERIC = frozenset((int, float))
+
+
+def _vector(v, where: str, key: str, n: int) -> tuple:
+    if type(v) is list and len(v) == n and _NUMERIC.issuperset(map(type, v)):
+        t = tuple(map(float, v))
+        if _isfinite(sum(t)) and max(map(abs, t)) < 1e15:  # the common case: one check for all
+            return t
+    if type(v) not in (list, tuple) or len(v) != n:
+        raise _bad(where, key, f"must be a list of {n} numbers, not {_kind(v)}")
+    return tuple(_number(e, where, key) for e in v)
+
+
+def _text(d: dict, key: str, default, where: str) -> str:
+    v = d.get(key)
+    if v is None:
+        return default
+    if type(v) is not str:
+        raise _bad(where, key, f"must be a string, not {_kind(v)}")
+    if len(v) > TEXT_MAX:
+        raise _bad(where, key, f"is longer than {TEXT_MAX} characters")
+    return v
+
+
+_TEXT_KEYS = ("file", "shape_file", "name", "size", "material", "colour", "color", "movability", "shape", "weight")
+_STR_OR_NONE = frozenset((str, type(None)))
+
+
+def _get(d: dict, key: str, default):
+    v = d.get(key)
+    return default if v is None else v
+
+
+def _flag(d: dict, key: str, default: bool, where: str) -> bool:
+    v = d.get(key)
+    if v is None:
+        return bool(default)
+    if type(v) is not bool:
+        raise _bad(where, key, f"must be true or false, not {_kind(v)}")
+    return v
+
+
+def _kind(v) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return f"the number {v!r}" if len(repr(v)) <= 24 else "a number"
+    if isinstance(v, str):
+        return f"the string {v[:24]!r}"
+    if isinstance(v, (list, tuple)):
+        return f"a list of {len(v)}"
+    return type(v).__name__ if not isinstance(v, dict) else "an object"
+
+
+def _bbox(v, where: str) -> tuple:
+    """Extents in metres: MuBlE's ``{"x": .., "y": .., "z": ..}`` or a list of three."""
+    if type(v) is dict:
+        missing = [k for k in ("x", "y", "z") if k not in v]
+        if missing:
+            raise _bad(where, "bbox", f"lacks {', '.join(missing)} (it is {{\"x\": .., \"y\": .., \"z\": ..}})")
+        v = [v["x"], v["y"], v["z"]]
+    if type(v) is list and len(v) == 3 and _NUMERIC.issuperset(map(type, v)):
+        t = tuple(map(float, v))
+        if _isfinite(sum(t)) and EXTENT_M[0] <= min(t) and max(t) <= EXTENT_M[1]:
+            return t
+    if type(v) not in (list, tuple) or len(v) != 3:
+        raise _bad(where, "bbox", f"must be three extents in metres, not {_kind(v)}")
+    return tuple(_number(e, where, "bbox", *EXTENT_M) for e in v)
+
+
+def _object(catalogue, i: int, d: dict, generator: bool = False, where: str = "") -> SceneObject:
+    """One object record, validated. ``generator``: the record comes from SHOP-VRB's or MuBlE's
+    writer, whose ``weight_gt`` is the weight at the object's scale already."""
+    where = f"{where}object {i}"
+    if type(d) is not dict:
+        raise SceneError(f"{where} is not a JSON object ({_kind(d)})")
+    if not _STR_OR_NONE.issuperset(map(type, map(d.get, _TEXT_KEYS))) \
+            or max(map(len, filter(None, map(d.get, _TEXT_KEYS))), default=0) > TEXT_MAX:
+        for key in _TEXT_KEYS:  # name the first bad one
+            _text(d, key, None, where)
+    raw_file = d.get("file", d.get("shape_file"))
+    name_v = d.get("name")
+    file = (_stem(raw_file) if raw_file else "") or (name_v or "").replace(" ", "_")
     inst = catalogue.instances.get(file, {})
-    name = str(d.get("name", inst.get("name", "")))
-    category = _category(catalogue, file, name)
+    name = name_v if name_v is not None else inst.get("name", "")
     try:
-        x, y, z = (float(v) for v in d["3d_coords"])
-    except (KeyError, TypeError, ValueError):
-        raise SceneError(f"object {i} ({file}) needs '3d_coords' as [x, y, z]") from None
-    q = d.get("orientation", [1.0, 0.0, 0.0, 0.0])
-    size = str(d.get("size", "medium-sized"))
-    scale = float(d.get("scale_factor", catalogue.constants["scale_large"]))
+        category = _category(catalogue, file, name)
+    except SceneError as exc:
+        raise SceneError(f"{where}: {exc}") from None
+    if "3d_coords" not in d:
+        raise SceneError(f"{where} ({file}) needs '3d_coords' as [x, y, z]")
+    x, y, z = _vector(d["3d_coords"], where, "3d_coords", 3)
+    if not (TABLE_X[0] <= x <= TABLE_X[1] and TABLE_Y[0] <= y <= TABLE_Y[1] and HEIGHT_Z[0] <= z <= HEIGHT_Z[1]):
+        raise _bad(where, "3d_coords", f"({x:g}, {y:g}, {z:g}) is off the table (x {TABLE_X[0]}..{TABLE_X[1]}, "
+                                       f"y {TABLE_Y[0]}..{TABLE_Y[1]}, z {HEIGHT_Z[0]}..{HEIGHT_Z[1]} m)")
+    q = d.get("orientation")
+    if q is None:
+        rot = d.get("rotation")  # SHOP-VRB: a yaw in degrees only
+        yaw = math.radians(_number(rot, where, "rotation", -1e4, 1e4)) if rot is not None else 0.0
+    else:
+        q = _vector(q, where, "orientation", 4)
+        if abs(q[0]) + abs(q[3]) < 1e-9:
+            raise _bad(where, "orientation", "has no yaw (w and z are both zero)")
+        yaw = _yaw(q)
+    size = _get(d, "size", "medium-sized")
+    s = d.get("scale_factor")
+    scale = catalogue.constants["scale_large"] if s is None else _number(s, where, "scale_factor", *SCALE)
     ext = inst.get("extents")
-    bbox = d.get("bbox") or ([e * scale for e in ext] if ext else None)
-    if not bbox or len(bbox) != 3:
-        raise SceneError(f"object {i} ({file}) needs 'bbox' as three extents in metres")
-    material = str(d.get("material", ""))
-    colour = str(d.get("colour", d.get("color", "")))
-    movability = str(d.get("movability", inst.get("movability", "portable")))
-    stackable = bool(d.get("stackable", inst.get("stackable", False)))
-    stack_base = bool(d.get("stack_base", inst.get("stack_base", False)))
-    weight_gt = float(d.get("weight_gt", inst.get("weight_g", 100.0)))
-    shape = str(d.get("shape", inst.get("shape", "")))
+    if d.get("bbox") is not None:
+        box = _bbox(d["bbox"], where)
+    elif ext:
+        box = tuple(e * scale for e in ext)
+    else:
+        raise SceneError(f"{where} ({file}) needs 'bbox' as three extents in metres")
+    material = _get(d, "material", "")
+    colour = _get(d, "colour", None)
+    if colour is None:
+        colour = _get(d, "color", "")
+    movability = _get(d, "movability", inst.get("movability", "portable"))
+    stackable = _flag(d, "stackable", inst.get("stackable", False), where)
+    stack_base = _flag(d, "stack_base", inst.get("stack_base", False), where)
+    pickupable = _flag(d, "pickupable", inst.get("pickupable", True), where)
+    w = d.get("weight_gt")
+    weight_gt = float(inst.get("weight_g", 100.0)) if w is None else _number(w, where, "weight_gt", *WEIGHT_G)
+    k = catalogue.constants
+    # The catalogue's weight is at full scale and derive() scales it; a generator's weight_gt is
+    # already at the object's scale (MuBlE writes weight_gt_mean * scale_factor), so undo that.
+    nominal = weight_gt / (scale / k["scale_large"]) ** k["mass_scaling_exponent"] \
+        if generator and w is not None else weight_gt
+    shape = _get(d, "shape", inst.get("shape", ""))
+    weight = _get(d, "weight", inst.get("weight_class", ""))
     try:
-        box = tuple(float(v) for v in bbox)
         aff = _derive(catalogue, category, shape, material, colour, box,
-                      movability, stackable, stack_base, weight_gt, scale, inst.get("opening_fraction"))
+                      movability, stackable, stack_base, nominal, scale, inst.get("opening_fraction"), pickupable)
     except CatalogueError as exc:
-        raise SceneError(f"object {i} ({file}): {exc}") from None
+        raise SceneError(f"{where} ({file}): {exc}") from None
     return _scene_object(i, file, category, name, shape, size, colour, material, movability,
-                         str(d.get("weight", inst.get("weight_class", ""))), weight_gt, x, y, z,
-                         _yaw(q), box, scale, stackable, stack_base,
-                         bool(d.get("pickupable", inst.get("pickupable", True))), aff)
+                         weight, weight_gt, x, y, z, yaw, box, scale, stackable, stack_base, pickupable, aff)
 
 
 _FIELDS = tuple(f.name for f in fields(SceneObject))
@@ -136,31 +282,119 @@ def _scene_object(*values) -> SceneObject:
 
 @lru_cache(maxsize=8192)
 def _derive(catalogue, category, shape, material, colour, bbox, movability, stackable, stack_base,
-            weight_gt, scale, opening_fraction=None) -> Affordances:
-    """catalogue.derive, memoised: a dataset repeats the same object variants many times."""
-    return cat_mod.derive(catalogue, category=category, shape=shape, material=material,
-                          colour=colour, extents=bbox, movability=movability, stackable=stackable,
-                          stack_base=stack_base, weight_g=weight_gt, scale=scale,
-                          opening_fraction=opening_fraction)
+            weight_gt, scale, opening_fraction=None, pickupable=True) -> Affordances:
+    """catalogue.derive, memoised: a dataset repeats the same object variants many times.
+
+    ``pickupable`` false (SHOP-VRB / MuBlE: the fingers cannot pick it up) leaves only suction:
+    such an object is liftable only when its grip is ``attach``.
+    """
+    aff = cat_mod.derive(catalogue, category=category, shape=shape, material=material,
+                         colour=colour, extents=bbox, movability=movability, stackable=stackable,
+                         stack_base=stack_base, weight_g=weight_gt, scale=scale,
+                         opening_fraction=opening_fraction)
+    if not pickupable and aff.liftable and aff.grip != "attach":
+        aff = dataclasses.replace(aff, liftable=False)
+    return aff
 
 
-def from_record(record, catalogue=None) -> Scene:
-    """Build a scene from a record: ``{"objects": [...]}`` or a bare list of objects."""
+def _relationships(rels, n: int, where: str):
+    """A generator's ``relationships``: for each of the four relations, n lists of indices."""
+    if type(rels) is not dict:
+        raise SceneError(f"{where}field 'relationships' must be an object, not {_kind(rels)}")
+    out = {}
+    for r in RELATIONS:
+        rows = rels.get(r)
+        if type(rows) is not list or len(rows) != n:
+            raise SceneError(f"{where}field 'relationships' needs {r!r} as {n} lists of object indices")
+        fixed = []
+        for i, row in enumerate(rows):
+            if type(row) is not list or not all(type(j) is int and 0 <= j < n and j != i for j in row):
+                raise SceneError(f"{where}field 'relationships' {r!r} row {i} must list other objects' "
+                                 f"indices 0..{n - 1}")
+            fixed.append(tuple(sorted(set(row))))
+        out[r] = tuple(fixed)
+    return out
+
+
+def from_record(record, catalogue=None, where: str = "") -> Scene:
+    """Build a scene from a record: ``{"objects": [...]}`` or a bare list of objects.
+
+    Every field is checked (type, finite, physical range); a bad one is a SceneError of one
+    line naming ``where`` (e.g. "scene.json: "), the object and the field.
+    """
     catalogue = catalogue or cat_mod.load()
-    objs = record.get("objects") if isinstance(record, dict) else record
-    if not isinstance(objs, list) or not objs:
-        raise SceneError("a scene needs a non-empty 'objects' list")
-    name = str(record.get("image_filename", record.get("name", ""))) if isinstance(record, dict) else ""
-    return Scene(tuple(_object(catalogue, i, d) for i, d in enumerate(objs)), name,
-                 record if isinstance(record, dict) else {"objects": objs})
+    is_dict = type(record) is dict
+    objs = record.get("objects") if is_dict else record
+    if type(objs) is not list or not objs:
+        raise SceneError(f"{where}a scene needs a non-empty 'objects' list")
+    if len(objs) > MAX_OBJECTS:
+        raise SceneError(f"{where}the scene has {len(objs)} objects; at most {MAX_OBJECTS} are supported")
+    name = ""
+    generator = False
+    if is_dict:
+        name = record.get("image_filename", record.get("name", ""))
+        if type(name) is not str:
+            raise SceneError(f"{where}field 'image_filename' must be a string, not {_kind(name)}")
+        generator = "directions" in record  # SHOP-VRB's and MuBlE's writers record the camera's directions
+    objects = tuple(_object(catalogue, i, d, generator or (type(d) is dict and type(d.get("bbox")) is dict), where)
+                    for i, d in enumerate(objs))
+    rels = None
+    if generator and record.get("relationships") is not None:
+        rels = _relationships(record["relationships"], len(objects), where)
+    return Scene(objects, name, record if is_dict else {"objects": objs}, rels)
 
 
-def load(path) -> Scene:
-    """Read one scene JSON file; SceneError with one line when it cannot."""
+def read_json(path, what: str = "scene"):
+    """A JSON file's value; SceneError with one line when it cannot be read.
+
+    Numbers JSON does not have (NaN, Infinity) and nesting deeper than Python can parse are
+    errors here, not later."""
     try:
-        record = json.loads(Path(path).read_text())
+        text = Path(path).read_bytes().decode("utf-8-sig")
     except OSError as exc:
-        raise SceneError(f"cannot read scene {path}: {exc.strerror or exc}") from None
+        raise SceneError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise SceneError(f"{what} {path} is not UTF-8 text") from None
+    return loads(text, f"{what} {path}")
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def loads(text: str, what: str):
+    """json.loads refusing NaN / Infinity and over-deep nesting, as a SceneError naming ``what``."""
+    try:
+        return json.loads(text, parse_constant=_no_constant)
+    except RecursionError:
+        raise SceneError(f"{what} is nested too deeply") from None
     except ValueError as exc:
-        raise SceneError(f"scene {path} is not JSON: {exc}") from None
-    return from_record(record)
+        raise SceneError(f"{what} is not JSON: {exc}") from None
+
+
+def load(path, index: int | None = None) -> Scene:
+    """Read one scene JSON file; SceneError with one line when it cannot.
+
+    A combined file (MuBlE / SHOP-VRB ``{"info": .., "scenes": [...]}``) needs ``index``: the
+    position of the scene in its ``scenes`` list."""
+    return from_record(*select(read_json(path), path, index))
+
+
+def select(record, path, index: int | None = None) -> tuple:
+    """(scene record, catalogue None, where) of a file's value: itself, or scenes[index] of a combined file."""
+    if type(record) is dict and "scenes" in record and "objects" not in record:
+        scenes = record["scenes"]
+        if type(scenes) is not list:
+            raise SceneError(f"scene {path}: field 'scenes' must be a list, not {_kind(scenes)}")
+        if index is None:
+            if len(scenes) != 1:
+                raise SceneError(f"scene {path} holds {len(scenes)} scenes; pick one with --index K "
+                                 f"(0..{len(scenes) - 1})")
+            index = 0
+        if type(index) is not int or not 0 <= index < len(scenes):
+            raise SceneError(f"scene {path} has no scene --index {index} (it holds {len(scenes)}: "
+                             f"0..{len(scenes) - 1})")
+        return scenes[index], None, f"{path} scene {index}: "
+    if index not in (None, 0):
+        raise SceneError(f"scene {path} holds one scene; --index {index} is out of range")
+    return record, None, f"{path}: "

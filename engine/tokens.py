@@ -19,6 +19,25 @@ _FIXED.update({f"measure::{p}": ("measure", p) for p in PROPERTIES})
 _FIXED.update({b: (b, None) for b in BARE})
 _INDEXED = {"avoid": "avoid", "move": "move_to"}
 FORMS = sorted(_FIXED) + ["avoid::<i>", "move::<i>", INVALID]
+# The grammar's bounds: an index is 1..INDEX_DIGITS ASCII digits (no leading zero), a token at most
+# TOKEN_MAX characters, a plan at most PLAN_MAX tokens. Every reader of plans (check, rollout,
+# evaluate, the environment) goes through parse_token / split, so they agree on what parses.
+INDEX_DIGITS = 4
+TOKEN_MAX = 32
+PLAN_MAX = 10_000
+
+
+def _show(tok: str) -> str:
+    """A token as an error message quotes it: repr, cut to 40 characters."""
+    r = repr(tok)
+    return r if len(r) <= 40 else r[:36] + "...'"
+
+
+def index_of(tail: str):
+    """The object index an indexed token's tail spells (ASCII digits only), else None."""
+    if 0 < len(tail) <= INDEX_DIGITS and tail.isascii() and tail.isdigit() and (tail == "0" or tail[0] != "0"):
+        return int(tail)
+    return None
 
 
 def vocabulary(n_objects: int) -> tuple:
@@ -29,21 +48,25 @@ def vocabulary(n_objects: int) -> tuple:
 
 def parse_token(tok, position: int = 0, n_objects: int | None = None) -> tuple:
     """One token to (op, arg); ParseError naming the token and its position."""
-    if not isinstance(tok, str):
-        raise ParseError(f"token {position} is {type(tok).__name__}, not a string", str(tok), position)
+    if type(tok) is not str:
+        kind = "null" if tok is None else type(tok).__name__  # never str(tok): it may nest 1000 deep
+        raise ParseError(f"token {position} is {kind}, not a string", f"<{kind}>", position)
     hit = _FIXED.get(tok)
     if hit is not None:
         return hit
+    if len(tok) > TOKEN_MAX:
+        raise ParseError(f"token {position} {_show(tok)} is longer than {TOKEN_MAX} characters; "
+                         f"valid forms: {', '.join(FORMS)}", tok[:TOKEN_MAX], position)
     head, sep, tail = tok.partition("::")
-    if sep and head in _INDEXED and tail.isdigit() and (tail == "0" or not tail.startswith("0")):
-        i = int(tail)
+    i = index_of(tail) if sep and head in _INDEXED else None
+    if i is not None:
         if n_objects is not None and i >= n_objects:
             raise ParseError(f"token {position} {tok!r}: object {i} is out of range "
                              f"(the scene has {n_objects} objects, 0..{n_objects - 1})", tok, position)
         return (_INDEXED[head], i)
     if tok == INVALID:
         raise ParseError(f"token {position} {tok!r}: INVALID may only be the whole plan", tok, position)
-    raise ParseError(f"token {position} {tok!r} is not a plan token; valid forms: {', '.join(FORMS)}",
+    raise ParseError(f"token {position} {_show(tok)} is not a plan token; valid forms: {', '.join(FORMS)}",
                      tok, position)
 
 
@@ -54,12 +77,19 @@ def split(plan) -> list:
         if text.startswith("["):
             try:
                 plan = json.loads(text)
+            except RecursionError:
+                raise ParseError("plan is not a JSON list: it is nested too deeply") from None
             except ValueError as exc:
                 raise ParseError(f"plan is not a JSON list: {exc}") from None
         else:
-            return text.split()
+            plan = text.split()
+            if len(plan) > PLAN_MAX:
+                raise ParseError(f"the plan has {len(plan)} tokens; at most {PLAN_MAX} are read")
+            return plan
     if not isinstance(plan, (list, tuple)):
         raise ParseError(f"a plan is a list of tokens, not {type(plan).__name__}")
+    if len(plan) > PLAN_MAX:
+        raise ParseError(f"the plan has {len(plan)} tokens; at most {PLAN_MAX} are read")
     return list(plan)
 
 

@@ -34,7 +34,7 @@ class Bundle:
         self.mask = decode.grammar(out.invalid if isinstance(out, PlanSpace) else None)
 
     @classmethod
-    def new(cls, kind: str, config: dict, train_texts, train_programs=None) -> "Bundle":
+    def new(cls, kind: str, config: dict, train_texts, train_programs=None) -> Bundle:
         words = WordVocab.build(train_texts)
         if kind == "neuro_symbolic":
             out = TokenVocab.build(program_tokens(p) for p in train_programs)
@@ -82,15 +82,72 @@ class Bundle:
                 "features": self.feat.to_dict(), "weights": self.net.state_dict(), "info": extra or {}}
 
     @classmethod
-    def from_state(cls, st: dict) -> "Bundle":
-        if not isinstance(st, dict) or st.get("format") != FORMAT:
-            raise V2AError("not a v2a model checkpoint")
+    def from_state(cls, st: dict, where: str = "checkpoint") -> Bundle:
+        """A Bundle from a checkpoint's dict; every entry is checked first (V2AError naming it)."""
+        _check_state(st, where)
         out = TokenVocab(st["out"]) if st["kind"] == "neuro_symbolic" else PlanSpace(st["out"])
-        b = cls(st["kind"], st["config"], WordVocab(st["words"]), out,
-                features.Featurizer.from_dict(st["features"]))
-        b.net.load_state_dict(st["weights"])
+        try:
+            feat = features.Featurizer.from_dict(st["features"])
+            b = cls(st["kind"], st["config"], WordVocab(st["words"]), out, feat)
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+            raise V2AError(f"{where}: entry 'config' or 'features' does not build a {st['kind']} model "
+                           f"({type(exc).__name__}: {_first_line(exc)})") from None
+        try:
+            b.net.load_state_dict(st["weights"])
+        except (RuntimeError, KeyError, TypeError, ValueError) as exc:
+            raise V2AError(f"{where}: entry 'weights' does not fit the model its config describes "
+                           f"({_first_line(exc)})") from None
         b.info = st.get("info", {})
         return b
+
+
+CONFIG_INTS = {"emb": (1, 4096), "hidden": (1, 4096), "proj": (1, 4096), "max_len": (1, 1024),
+               "max_objects": (1, 64)}
+
+
+def _first_line(exc) -> str:
+    lines = str(exc).strip().splitlines()
+    return lines[0][:200] if lines else type(exc).__name__
+
+
+def _check_state(st, where: str) -> None:
+    """The checkpoint boundary: the format tag, then each entry's type and range."""
+    if not isinstance(st, dict) or st.get("format") != FORMAT:
+        raise V2AError(f"{where} is not a v2a model checkpoint (format {FORMAT!r})")
+    missing = [k for k in ("kind", "config", "words", "out", "features", "weights") if k not in st]
+    if missing:
+        raise V2AError(f"{where} lacks entry {', '.join(missing)}")
+    if st["kind"] not in KINDS:
+        raise V2AError(f"{where}: entry 'kind' must be one of {', '.join(KINDS)}, not {str(st['kind'])[:40]!r}")
+    cfg = st["config"]
+    if not isinstance(cfg, dict):
+        raise V2AError(f"{where}: entry 'config' must be a dict")
+    for key, (lo, hi) in CONFIG_INTS.items():
+        v = cfg.get(key)
+        if key == "proj" and st["kind"] != "mam" and v is None:
+            continue
+        if type(v) is not int or not lo <= v <= hi:
+            raise V2AError(f"{where}: entry 'config' field {key!r} must be an integer in {lo}..{hi}")
+    if cfg.get("scene_source", "gt") not in features.SOURCES:
+        raise V2AError(f"{where}: entry 'config' field 'scene_source' must be one of {', '.join(features.SOURCES)}")
+    if not isinstance(st["words"], list) or not all(isinstance(w, str) for w in st["words"]) or not st["words"]:
+        raise V2AError(f"{where}: entry 'words' must be a non-empty list of strings")
+    out = st["out"]
+    if st["kind"] == "neuro_symbolic":
+        if not isinstance(out, list) or not out or not all(isinstance(t, str) for t in out):
+            raise V2AError(f"{where}: entry 'out' must be a non-empty list of program tokens")
+    elif type(out) is not int or not 1 <= out <= 64:
+        raise V2AError(f"{where}: entry 'out' must be the number of object slots (1..64)")
+    vals = st["features"].get("values") if isinstance(st["features"], dict) else None
+    if not isinstance(vals, dict) or set(vals) != set(features.CATEGORICAL) \
+            or not all(isinstance(v, list) and all(isinstance(x, str) for x in v) for v in vals.values()):
+        raise V2AError(f"{where}: entry 'features' must hold 'values': attribute -> list of strings "
+                       f"for {', '.join(features.CATEGORICAL)}")
+    w = st["weights"]
+    if not isinstance(w, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in w.items()):
+        raise V2AError(f"{where}: entry 'weights' must map parameter names to tensors")
+    if "info" in st and not isinstance(st["info"], dict):
+        raise V2AError(f"{where}: entry 'info' must be a dict")
 
 
 def save(bundle: Bundle, path, extra: dict | None = None) -> None:
@@ -102,10 +159,14 @@ def save(bundle: Bundle, path, extra: dict | None = None) -> None:
 
 
 def load(path) -> Bundle:
+    """Read a checkpoint (``weights_only``: no pickled code runs); V2AError of one line otherwise."""
+    import warnings
+    if not Path(path).is_file():
+        raise V2AError(f"no checkpoint {path}")
     try:
-        st = torch.load(path, map_location="cpu", weights_only=True)
-    except FileNotFoundError:
-        raise V2AError(f"no checkpoint {path}") from None
+        with warnings.catch_warnings():  # torch warns on some bad files before it raises: one line only
+            warnings.simplefilter("ignore")
+            st = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # a file torch cannot read as a safe checkpoint
-        raise V2AError(f"cannot read checkpoint {path}: {str(exc).splitlines()[0]}") from None
-    return Bundle.from_state(st)
+        raise V2AError(f"cannot read checkpoint {path}: {_first_line(exc)}") from None
+    return Bundle.from_state(st, f"checkpoint {path}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import pkgutil
 import sys
 
@@ -41,14 +42,29 @@ def main(argv=None) -> int:
         args = build().parse_args(argv)
         return int(args.func(args) or 0)
     except V2AError as exc:
-        print(f"v2a: error: {exc}", file=sys.stderr)
+        print(f"v2a: error: {_line(exc)}", file=sys.stderr)
         return 2
-    except (OSError, json.JSONDecodeError) as exc:
-        print(f"v2a: error: {exc}", file=sys.stderr)
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        print(f"v2a: error: {_line(exc)}", file=sys.stderr)
+        return 2
+    except RecursionError:
+        print("v2a: error: an input is nested too deeply", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("v2a: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug, not bad input: still one line (V2A_TRACEBACK=1 shows the traceback)
+        if os.environ.get("V2A_TRACEBACK"):
+            raise
+        print(f"v2a: internal error: {type(exc).__name__}: {_line(exc)} (please report it; "
+              f"V2A_TRACEBACK=1 shows where)", file=sys.stderr)
+        return 1
+
+
+def _line(exc) -> str:
+    """An error as one line (the contract: one line, never a traceback), at most 500 characters."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= 500 else text[:497] + "..."
 
 
 if __name__ == "__main__":

@@ -1,7 +1,9 @@
 """``v2a compare``: how often the engine's and the physics' verdicts agree over a split."""
 from __future__ import annotations
 
-from ._common import emit
+import os
+
+from ._common import emit, out_dir, out_file
 
 
 def register(sub) -> None:
@@ -21,23 +23,32 @@ def register(sub) -> None:
 
 
 def _check(args) -> None:
+    """Every value checked before the sweep: counts, output paths, and the split's records
+    (v2a_sim.evaluation.data.load_split), so a bad record is exit 2, never a "crash" disagreement."""
     from engine.errors import V2AError
+    from v2a_sim.evaluation.data import load_split
     for name in ("limit", "skip", "corrupt", "workers", "max_videos"):
         v = getattr(args, name)
         if v is not None and (v < 0 or (name == "workers" and v < 1)):
-            raise V2AError(f"--{name.replace('_', '-')} must be {'at least 1' if name == 'workers' else '>= 0'}, got {v}")
+            least = "at least 1" if name == "workers" else ">= 0"
+            raise V2AError(f"--{name.replace('_', '-')} must be {least}, got {v}")
+    if args.out:
+        base = _base(args.out)
+        if not os.path.basename(base) or os.path.isdir(base):
+            raise V2AError(f"--out {args.out} names a folder; give REPORT (REPORT.json and REPORT.md are written)")
+        out_file(base + ".json", "--out")
+    if args.videos:
+        out_dir(args.videos, "--videos")
+    load_split(args.data, args.split)
+
+
+def _base(out: str) -> str:
+    return out[:-5] if out.endswith(".json") else out[:-3] if out.endswith(".md") else out
 
 
 def _write(path, text: str) -> None:
-    import os
-    import tempfile
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    from v2a_sim.files import atomic_write
+    atomic_write(path, text)
 
 
 def _videos(rep, data, split, out_dir, most: int) -> list:
@@ -48,6 +59,7 @@ def _videos(rep, data, split, out_dir, most: int) -> list:
     from v2a_sim.control.rollout import rollout
     from v2a_sim.control.video import Recorder, write
     scenes, _ = load_split(data, split)
+    Path(out_dir).mkdir(exist_ok=True)  # the folder asked for; its parent was checked to exist
     paths = []
     for d in rep["disagreements"][:most]:
         ph = new(scenes[d["scene_index"]])
@@ -72,7 +84,7 @@ def run(args) -> int:
     if args.videos:
         rep["videos"] = _videos(rep, args.data, args.split, args.videos, args.max_videos)
     if args.out:
-        base = args.out[:-5] if args.out.endswith(".json") else args.out[:-3] if args.out.endswith(".md") else args.out
+        base = _base(args.out)
         _write(base + ".json", json.dumps(rep, indent=1) + "\n")
         _write(base + ".md", markdown(rep, args.data, args.split))
     summary = {k: v for k, v in rep.items() if k != "disagreements"}

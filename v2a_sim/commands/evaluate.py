@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from engine.errors import V2AError
 
-from ._common import emit
+from ._common import emit, out_file
 
 
 def register(sub) -> None:
@@ -21,6 +21,9 @@ def register(sub) -> None:
 def run(args) -> int:
     from v2a_sim.evaluation import metrics, report
 
+    for option in ("out", "plot"):
+        if getattr(args, option):
+            out_file(getattr(args, option), f"--{option}")
     r = metrics.evaluate_files(args.data, args.split, args.predictions)
     r["predictions"]["file"] = str(args.predictions)
     bad = metrics.problems(r)

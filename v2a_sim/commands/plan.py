@@ -1,10 +1,10 @@
 """``v2a plan`` and ``v2a check``: the engine on one scene."""
 from __future__ import annotations
 
-from engine import checker, planner, scene, tasks
+from engine import checker, planner, tasks
 from engine.world import World
 
-from ._common import add_task_args, emit, params, targets
+from ._common import add_task_args, emit, load_scene, params, targets
 
 
 def register(sub) -> None:
@@ -18,7 +18,7 @@ def register(sub) -> None:
 
 
 def _setup(args):
-    w = World(scene.load(args.scene))
+    w = World(load_scene(args))
     t = tasks.get(args.task)
     tg, pr = tasks.validate(t, targets(args.targets), params(args.param), w.n)
     return w, t, tg, pr

@@ -1,10 +1,9 @@
 """``v2a predict``: a trained model's plans for a split, as JSONL ``v2a evaluate`` scores."""
 from __future__ import annotations
 
-import json
 import sys
 
-from ._common import emit
+from ._common import emit, out_file
 
 
 def register(sub) -> None:
@@ -24,8 +23,22 @@ def run(args) -> int:
     import torch
     from models import bundle, inferred
     from v2a_sim.evaluation import data as ev_data
+    from engine.errors import V2AError
+    from engine import scene as scene_mod
+    if args.threads < 1:
+        raise V2AError(f"--threads must be at least 1, got {args.threads}")
+    out_file(args.out, "--out")
     torch.set_num_threads(max(1, min(2, args.threads)))
     b = bundle.load(args.model)
+    split = ev_data.load_split(args.data, args.split)  # every record checked before the model reads it
+    if args.scenes:
+        for k, rec in ev_data.read_jsonl(args.scenes, "scenes", numbered=True):
+            scene_mod.from_record(rec, where=f"{args.scenes} line {k}: ")
+    slots = getattr(b.out, "max_objects", None)
+    most = max((len(r["objects"]) for r in split.scenes.values()), default=0)
+    if slots is not None and most > slots:
+        raise V2AError(f"{args.data}/{args.split} has a scene of {most} objects; model {args.model} "
+                       f"has {slots} object slots")
     items, plans, phantoms = inferred.predict_split(b, args.data, args.split, args.scenes)
     n = ev_data.write_predictions(args.out, ((it.q["id"], p) for it, p in zip(items, plans)))
     print(f"wrote {n} predictions to {args.out}", file=sys.stderr)

@@ -8,25 +8,27 @@ of DIR/S/scenes.jsonl, skipping scenes whose three files already exist
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from engine.errors import V2AError
 
-from ._common import emit
+from ._common import add_scene_args, emit, load_scene, out_dir
+
+
+CAMERAS = ("scene_cam", "top_cam", "wrist_cam")
 
 
 def register(sub) -> None:
     p = sub.add_parser("render", help="render RGB, depth and segmentation of a scene or a dataset split")
     src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--scene", metavar="FILE", help="one scene JSON (ours, SHOP-VRB or MuBlE)")
+    add_scene_args(p, group=src)
     src.add_argument("--data", metavar="DIR", help="dataset directory with DIR/<split>/scenes.jsonl")
     p.add_argument("--out", metavar="DIR", help="output directory (with --scene)")
     p.add_argument("--split", metavar="S", help="split to render (with --data)")
     p.add_argument("--limit", type=int, metavar="N", help="render at most the first N scenes")
     p.add_argument("--workers", type=int, default=1, metavar="K", help="processes rendering in parallel (with --data)")
-    p.add_argument("--width", type=int, default=480)
-    p.add_argument("--height", type=int, default=320)
+    p.add_argument("--width", type=int, default=480, help="image width (16..1280)")
+    p.add_argument("--height", type=int, default=320, help="image height (16..960)")
     p.add_argument("--camera", default="scene_cam", help="camera name (scene_cam, top_cam, wrist_cam)")
     p.add_argument("--meshes", choices=("auto", "pack", "procedural"), default=None,
                    help="mesh source (default: env V2A_MESHES, else the pack when present)")
@@ -34,20 +36,19 @@ def register(sub) -> None:
 
 
 def _records(path: Path, limit):
-    if not path.is_file():
-        raise V2AError(f"no scene records at {path}")
+    """(index, record) of the split's scene records, each checked as the engine reads it."""
+    from engine import scene as scene_mod
+    from v2a_sim.evaluation.data import read_jsonl
     out = []
-    with path.open() as fh:
-        for line_no, line in enumerate(fh):
-            if limit is not None and len(out) >= limit:
-                break
-            if not line.strip():
-                continue
-            try:
-                rec = json.loads(line)
-            except ValueError as exc:
-                raise V2AError(f"{path}:{line_no + 1} is not JSON: {exc}") from None
-            out.append((int(rec.get("index", line_no)) if isinstance(rec, dict) else line_no, rec))
+    for line_no, rec in read_jsonl(path, "scenes", numbered=True):
+        if limit is not None and len(out) >= limit:
+            break
+        where = f"{path} line {line_no}: "
+        idx = rec.get("index", line_no - 1) if isinstance(rec, dict) else line_no - 1
+        if type(idx) is not int or not 0 <= idx < 10**9:
+            raise V2AError(f"{where}field 'index' must be a non-negative integer")
+        scene_mod.from_record(rec, where=where)
+        out.append((idx, rec))
     return out
 
 
@@ -69,7 +70,8 @@ def _render_split(args, kw) -> dict:
         raise V2AError("--limit must be >= 0")
     if args.workers < 1:
         raise V2AError("--workers must be >= 1")
-    split_dir = Path(args.data) / args.split
+    from v2a_sim.evaluation.data import split_name
+    split_dir = Path(args.data) / split_name(args.split)
     images = split_dir / "images"
     records = _records(split_dir / "scenes.jsonl", args.limit)
     todo = [(i, rec, images, kw) for i, rec in records
@@ -91,16 +93,20 @@ def _render_split(args, kw) -> dict:
 
 
 def run(args) -> int:
-    if args.width <= 0 or args.height <= 0:
-        raise V2AError("--width and --height must be positive")
+    if not (16 <= args.width <= 1280 and 16 <= args.height <= 960):
+        raise V2AError(f"--width and --height must be within 16..1280 and 16..960, got {args.width}x{args.height}")
+    if args.camera not in CAMERAS:
+        raise V2AError(f"--camera must be one of {', '.join(CAMERAS)}, got {args.camera[:40]!r}")
     from v2a_sim.sim import glbackend
     backend = glbackend.select()
     kw = dict(width=args.width, height=args.height, camera=args.camera, mesh_mode=args.meshes)
     if args.scene:
         if not args.out:
             raise V2AError("--scene needs --out DIR")
+        scene = load_scene(args)  # every field checked before the twin is built
+        out_dir(args.out, "--out")
         from v2a_sim.sim import render as R
-        paths = R.render_scene(Path(args.scene), args.out, **kw)
+        paths = R.render_scene(scene, args.out, **kw)
         out = {"scene": args.scene, "files": {k: str(v) for k, v in paths.items()}}
     else:
         out = _render_split(args, kw)

@@ -15,7 +15,9 @@ import json
 from pathlib import Path
 from typing import NamedTuple
 
+from engine import scene as scene_mod
 from engine.errors import V2AError
+from engine.tokens import PLAN_MAX, TOKEN_MAX
 
 INSTRUCTION_KEYS = ("id", "scene_index", "task", "template_id", "valid", "targets", "params", "gt_plan")
 
@@ -34,8 +36,11 @@ class Predictions(NamedTuple):
     lines: int  # non-blank lines read
 
 
-def read_jsonl(path: Path, what: str) -> list:
-    """Every record of a JSONL file; V2AError naming the file and line when it is bad."""
+def read_jsonl(path: Path, what: str, numbered: bool = False) -> list:
+    """Every record of a JSONL file; V2AError naming the file and line when it is bad.
+
+    NaN / Infinity (not JSON) and nesting too deep to parse are bad lines too.
+    ``numbered``: (line number, record) pairs."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
@@ -45,31 +50,88 @@ def read_jsonl(path: Path, what: str) -> list:
     out = []
     for k, line in enumerate(text.splitlines(), 1):
         if line.strip():
-            try:
-                out.append(json.loads(line))
-            except ValueError as exc:
-                raise V2AError(f"{what} {path} line {k} is not JSON: {exc}") from None
+            rec = scene_mod.loads(line, f"{what} {path} line {k}")
+            out.append((k, rec) if numbered else rec)
     return out
 
 
+_SPLIT_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-")
+
+
+def split_name(split: str) -> str:
+    """--split S: a plain folder name (letters, digits, _ and -), never a path."""
+    if not split or len(split) > 64 or not _SPLIT_CHARS.issuperset(split):
+        raise V2AError(f"--split must be a split name like test, got {split[:40]!r}")
+    return split
+
+
+def _bad(path, line: int, key: str, why: str) -> V2AError:
+    return V2AError(f"{path} line {line}: field {key!r} {why}")
+
+
+def check_instruction(r, path, line: int, n_objects: int | None = None) -> None:
+    """One instruction record: the keys spec section 6 promises, each of its type."""
+    if type(r) is not dict:
+        raise V2AError(f"{path} line {line} is not a JSON object")
+    missing = [key for key in INSTRUCTION_KEYS if key not in r]
+    if missing:
+        raise V2AError(f"{path} line {line} lacks {', '.join(missing)}")
+    if type(r["id"]) not in (str, int):
+        raise _bad(path, line, "id", "must be a string or an integer")
+    if type(r["scene_index"]) is not int or r["scene_index"] < 0:
+        raise _bad(path, line, "scene_index", "must be a non-negative integer")
+    if type(r["task"]) is not str:
+        raise _bad(path, line, "task", "must be a task name")
+    if type(r["template_id"]) not in (str, int):
+        raise _bad(path, line, "template_id", "must be a string or an integer")
+    if type(r["valid"]) is not bool:
+        raise _bad(path, line, "valid", "must be true or false")
+    tg = r["targets"]
+    if type(tg) is not list or not tg or len(tg) > 2 or not all(type(i) is int and i >= 0 for i in tg) \
+            or (n_objects is not None and max(tg) >= n_objects):
+        raise _bad(path, line, "targets", "must be 1 or 2 object indices of the scene"
+                   + (f" (0..{n_objects - 1})" if n_objects else ""))
+    if type(r["params"]) is not dict:
+        raise _bad(path, line, "params", "must be a JSON object")
+    gt = r["gt_plan"]
+    if type(gt) is not list or not gt or not all(type(t) is str for t in gt):
+        raise _bad(path, line, "gt_plan", "must be a non-empty list of plan tokens")
+    if "instruction" in r and type(r["instruction"]) is not str:
+        raise _bad(path, line, "instruction", "must be a string")
+
+
 def load_split(data_dir, split: str, scenes: bool = True) -> Split:
-    """Read one split; ``scenes=False`` skips scenes.jsonl (baselines that never look)."""
+    """Read one split; ``scenes=False`` skips scenes.jsonl (baselines that never look).
+
+    Every record is checked (scene records as the engine reads them); the first bad one is a
+    V2AError naming the file, the line and the field."""
     root = Path(data_dir)
     if not root.is_dir():
         raise V2AError(f"no dataset directory {root}")
-    folder = root / split
+    folder = root / split_name(split)
     if not folder.is_dir():
         have = sorted(p.name for p in root.iterdir() if (p / "instructions.jsonl").is_file())
         raise V2AError(f"dataset {root} has no split {split!r}; it has: {', '.join(have) or 'none'}")
-    insts = read_jsonl(folder / "instructions.jsonl", "instructions")
-    for k, r in enumerate(insts, 1):
-        missing = [key for key in INSTRUCTION_KEYS if not isinstance(r, dict) or key not in r]
-        if missing:
-            raise V2AError(f"{folder / 'instructions.jsonl'} record {k} lacks {', '.join(missing)}")
-    recs = read_jsonl(folder / "scenes.jsonl", "scenes") if scenes else []
-    by_index = {}
-    for k, r in enumerate(recs):
-        by_index[r.get("index", k) if isinstance(r, dict) else k] = r
+    by_index, sizes = {}, {}
+    if scenes:
+        path = folder / "scenes.jsonl"
+        for k, r in read_jsonl(path, "scenes", numbered=True):
+            idx = r.get("index", k - 1) if type(r) is dict else k - 1
+            if type(idx) is not int or idx < 0:
+                raise V2AError(f"{path} line {k}: field 'index' must be a non-negative integer")
+            sizes[idx] = len(scene_mod.from_record(r, where=f"{path} line {k}: "))
+            by_index[idx] = r
+    path = folder / "instructions.jsonl"
+    insts = []
+    for k, r in read_jsonl(path, "instructions", numbered=True):
+        n = None
+        if scenes and type(r) is dict and type(r.get("scene_index")) is int:
+            if r["scene_index"] not in sizes:
+                raise V2AError(f"{path} line {k}: field 'scene_index' names scene {r['scene_index']}, "
+                               f"which {folder / 'scenes.jsonl'} lacks")
+            n = sizes[r["scene_index"]]
+        check_instruction(r, path, k, n)
+        insts.append(r)
     return Split(split, by_index, insts, _meta(root))
 
 
@@ -78,10 +140,12 @@ def _meta(root: Path) -> dict:
     if not p.is_file():
         return {}
     try:
-        meta = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise V2AError(f"cannot read {p}: {exc}") from None
-    return meta if isinstance(meta, dict) else {}
+        meta = scene_mod.read_json(p, "dataset file")
+    except V2AError as exc:
+        raise V2AError(str(exc)) from None
+    if type(meta) is not dict:
+        raise V2AError(f"{p} must hold a JSON object (seed, version, counts), not a list or a value")
+    return meta
 
 
 def parse_predictions(records) -> Predictions:
@@ -122,11 +186,13 @@ def _record_problem(rec: dict) -> str:
     """Why a record that has an id is no usable prediction ("" when it is)."""
     plan = rec.get("plan")
     if isinstance(plan, str):
-        return ""
+        return "" if len(plan) <= PLAN_MAX * TOKEN_MAX else "'plan' is too long"
     if not isinstance(plan, list):
         return f"'plan' is a list of tokens or a string, not {'missing' if plan is None else type(plan).__name__}"
     if not all(isinstance(t, str) for t in plan):
         return "'plan' holds a token that is not a string"
+    if len(plan) > PLAN_MAX:
+        return f"'plan' has {len(plan)} tokens; at most {PLAN_MAX} are read"
     return ""
 
 
@@ -150,23 +216,14 @@ def _lines(text: str):
         if not line.strip():
             continue
         try:
-            yield k, json.loads(line)
-        except ValueError as exc:
-            yield k, _Unreadable(f"not JSON: {exc}")
+            yield k, scene_mod.loads(line, "line")
+        except V2AError as exc:
+            yield k, _Unreadable(str(exc).removeprefix("line "))
 
 
 def write_predictions(path, rows) -> int:
-    """Write ``{"id", "plan"}`` rows as JSONL, atomically. Returns the count."""
-    import os
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    n = 0
-    try:
-        with open(tmp, "w", encoding="utf-8") as f:
-            for pid, plan in rows:
-                f.write(json.dumps({"id": pid, "plan": list(plan)}) + "\n")
-                n += 1
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise V2AError(f"cannot write {path}: {exc.strerror or exc}") from None
-    return n
+    """Write ``{"id", "plan"}`` rows as JSONL, atomically (the folder must exist). Returns the count."""
+    from v2a_sim.files import atomic_write
+    lines = [json.dumps({"id": pid, "plan": list(plan)}) + "\n" for pid, plan in rows]
+    atomic_write(path, "".join(lines))
+    return len(lines)
