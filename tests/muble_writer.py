@@ -105,7 +105,7 @@ def relationships(objects, directions=DIRECTIONS, eps: float = 0.0) -> dict:
         if name in ("above", "below"):
             continue
         out[name] = []
-        for i, a in enumerate(objects):
+        for a in objects:
             rel = set()
             for j, b in enumerate(objects):
                 if a is b:

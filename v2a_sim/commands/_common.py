@@ -51,7 +51,7 @@ def load_scene(args):
 def targets(text: str) -> tuple:
     from engine.tokens import index_of
     parts = text.split(",") if len(text) <= 40 else []
-    out = tuple(index_of(x.strip()) for x in parts)
+    out = tuple(index_of(x) for x in parts)
     if not out or len(out) > TARGETS_MAX or None in out:
         raise V2AError(f"--targets must be object indices like 0 or 0,2, got {_short(text)}")
     return out
