@@ -316,6 +316,92 @@ def _relationships(rels, n: int, where: str):
     return out
 
 
+def _instance_for(catalogue, d: dict, where: str) -> tuple:
+    """(instance key, scale) of a SHOP-VRB object, which names no file: the catalogue instance of
+    its category with its shape, and a variant of its material and size (else the closest)."""
+    name = d.get("name")
+    if type(name) is not str:
+        raise _bad(where, "name", f"must be a SHOP-VRB object name, not {_kind(name)}")
+    category = _category(catalogue, "", name[:TEXT_MAX])
+    best = None
+    for key, inst in catalogue.instances.items():
+        if inst["category"] != category:
+            continue
+        for v in inst["variants"]:
+            score = (inst["shape"] == d.get("shape")) * 4 + (v["material"] == d.get("material")) * 2 \
+                + (v["size"] == d.get("size"))
+            if best is None or score > best[0]:
+                best = (score, key, catalogue.scale(v["scale"]))
+    return best[1], best[2]
+
+
+def _unit(v, where: str) -> tuple:
+    x, y, _ = _vector(v, where, "directions", 3)
+    n = math.hypot(x, y)
+    if n < 1e-6:
+        raise _bad(where, "directions", "must lie in the table plane")
+    return x / n, y / n
+
+
+def _shop_vrb_layout(catalogue, record: dict, where: str) -> list:
+    """SHOP-VRB's writer scatters objects over a 7 m ground (x, y in -3.5..3.5, Blender units);
+    the twin has a table. Objects keep their order along the file's camera ``front`` and ``right``
+    directions (so every front / behind / left / right relation holds as written), are spread
+    over x 0.25..0.70 by their front rank, and placed left to right as close as their footprints
+    allow; the table must hold them, else a SceneError (docs/dataset.md)."""
+    dirs = record.get("directions")
+    if type(dirs) is not dict or "front" not in dirs or "right" not in dirs:
+        raise SceneError(f"{where}field 'directions' needs 'front' and 'right' (SHOP-VRB's camera directions)")
+    fx, fy = _unit(dirs["front"], f"{where}scene")
+    rx, ry = _unit(dirs["right"], f"{where}scene")
+    objs = []
+    for i, d in enumerate(record["objects"]):
+        w = f"{where}object {i}"
+        if type(d) is not dict:
+            raise SceneError(f"{w} is not a JSON object ({_kind(d)})")
+        if "3d_coords" not in d:
+            raise SceneError(f"{w} needs '3d_coords' as [x, y, z]")
+        px, py, _ = _vector(d["3d_coords"], w, "3d_coords", 3)
+        key, scale = _instance_for(catalogue, d, w)
+        ext = catalogue.instances[key]["extents"]
+        rot = d.get("rotation")
+        yaw = math.radians(_number(rot, w, "rotation", -1e4, 1e4)) if rot is not None else 0.0
+        yaw -= math.atan2(fy, fx)  # the file's yaw is in its world frame; ours has front along +x
+        o = {k: v for k, v in d.items() if k not in ("3d_coords", "rotation", "color")}
+        o.update(file=key, scale_factor=scale, bbox=[e * scale for e in ext],
+                 orientation=[math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+        if "colour" not in d and "color" in d:
+            o["colour"] = d["color"]
+        r = 0.5 * math.hypot(ext[0] * scale, ext[1] * scale)
+        objs.append((px * fx + py * fy, px * rx + py * ry, r, o))
+    n = len(objs)
+    by_front = sorted(range(n), key=lambda k: objs[k][0])
+    xs = {k: 0.25 + 0.45 * (rank / (n - 1) if n > 1 else 0.5) for rank, k in enumerate(by_front)}
+    placed = []  # (x, y, r)
+    for k in sorted(range(n), key=lambda k: objs[k][1]):
+        x, r = xs[k], objs[k][2]
+        y = placed[-1][1] + 1e-3 if placed else 0.0
+        for px, py, pr in placed:
+            need = (r + pr + 0.01) ** 2 - (x - px) ** 2
+            if need > 0:
+                y = max(y, py + math.sqrt(need))
+        placed.append((x, y, r))
+        objs[k][3]["3d_coords"] = [x, y, 0.0]
+    shift = (min(p[1] - p[2] for p in placed) + max(p[1] + p[2] for p in placed)) / 2
+    for _, _, _, o in objs:
+        o["3d_coords"][1] -= shift
+    if any(abs(p[1] - shift) + p[2] > TABLE_Y[1] - 0.05 for p in placed):
+        raise SceneError(f"{where}the SHOP-VRB objects do not fit side by side on the table")
+    return [o for _, _, _, o in objs]
+
+
+def _is_shop_vrb(record) -> bool:
+    """SHOP-VRB's writer: camera directions at the top, objects without file, bbox or orientation."""
+    objs = record.get("objects")
+    return "directions" in record and type(objs) is list and bool(objs) and all(
+        type(d) is dict and "bbox" not in d and "file" not in d and "orientation" not in d for d in objs)
+
+
 def from_record(record, catalogue=None, where: str = "") -> Scene:
     """Build a scene from a record: ``{"objects": [...]}`` or a bare list of objects.
 
@@ -325,6 +411,8 @@ def from_record(record, catalogue=None, where: str = "") -> Scene:
     catalogue = catalogue or cat_mod.load()
     is_dict = type(record) is dict
     objs = record.get("objects") if is_dict else record
+    if is_dict and _is_shop_vrb(record) and len(objs) <= MAX_OBJECTS:
+        objs = _shop_vrb_layout(catalogue, record, where)
     if type(objs) is not list or not objs:
         raise SceneError(f"{where}a scene needs a non-empty 'objects' list")
     if len(objs) > MAX_OBJECTS:

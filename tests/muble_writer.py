@@ -156,3 +156,46 @@ def combined(scenes, split: str = "train") -> dict:
     """The combined file main() writes after rendering."""
     return {"info": {"date": "12/25/2026", "version": "1.0", "split": split,
                      "license": "Creative Commons Attribution (CC-BY 4.0)"}, "scenes": list(scenes)}
+
+
+# ---------------------------------------------------------------- SHOP-VRB
+# SHOP-VRB's writer (michaal94/shop-vrb-gen, image_generation/render_images.py) is CLEVR's: the
+# top level holds split, image_index, image_filename, objects, directions (from its Blender camera,
+# not aligned with any table) and relationships (compute_all_relationships with eps 0.2); each
+# object holds name, shape, size, material, 3d_coords (x, y uniform in -3.5..3.5 on a ground
+# plane), rotation (theta = 180 * random() - 120, degrees), pixel_coords, color (US spelling),
+# weight (the class: "light", ...), movability, and then mask. No file, bbox, orientation,
+# scale_factor or weight_gt.
+SHOP_DIRECTIONS = {"behind": [-0.7544, 0.6564, 0.0], "front": [0.7544, -0.6564, 0.0],
+                   "left": [-0.6564, -0.7544, 0.0], "right": [0.6564, 0.7544, 0.0],
+                   "above": [0.0, 0.0, 1.0], "below": [0.0, 0.0, -1.0]}
+SHOP_WEIGHT = {"mug1": "medium-weight", "pot1": "heavy", "bowl2": "medium-weight", "baking_tray1": "light",
+               "kettle1": "heavy", "fork1": "light", "glass3": "light"}
+
+
+def shop_vrb_scene(seed: int = 0, keys=("mug1", "pot1", "bowl2", "fork1"), index: int = 0,
+                   split: str = "train") -> dict:
+    rng = random.Random(seed)
+    objects, pos = [], []
+    for key in keys:
+        p = PROPS[key]
+        if p["change_size"]:
+            size_name = rng.choice(list(SIZES))
+            size_name = p["size1"] if size_name == "bigger" else p["size2"]
+        else:
+            size_name = p["size1"]
+        for _ in range(1000):
+            x, y = rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5)
+            if all(math.hypot(x - a, y - b) > 1.0 for a, b in pos):  # args.min_dist on its boxes
+                break
+        pos.append((x, y))
+        objects.append({"name": p["name"], "shape": p["shape"], "size": size_name, "material": p["material1"],
+                        "3d_coords": [x, y, 0.0], "rotation": 180.0 * rng.random() - 120.0,
+                        "pixel_coords": [int(240 + 40 * x), int(160 + 30 * y), 10.0 + y],
+                        "color": rng.choice(COLOURS) if p["change_color1"] else p["color1"],
+                        "weight": SHOP_WEIGHT[key], "movability": p["movability"]})
+    for o in objects:
+        o["mask"] = _rle(rng)
+    return {"split": split, "image_index": index, "image_filename": f"SHOP_VRB_{split}_{index:06d}.png",
+            "objects": objects, "directions": {k: list(v) for k, v in SHOP_DIRECTIONS.items()},
+            "relationships": relationships(objects, SHOP_DIRECTIONS, eps=0.2)}
