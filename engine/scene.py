@@ -437,8 +437,8 @@ def from_record(record, catalogue=None, where: str = "") -> Scene:
 def read_json(path, what: str = "scene"):
     """A JSON file's value; SceneError with one line when it cannot be read.
 
-    Numbers JSON does not have (NaN, Infinity) and nesting deeper than Python can parse are
-    errors here, not later."""
+    Nesting deeper than Python can parse is an error here; NaN and Infinity (not JSON, but what
+    Python's json writes for them) are read, so the field check can name the field they are in."""
     try:
         text = Path(path).read_bytes().decode("utf-8-sig")
     except OSError as exc:
@@ -448,14 +448,10 @@ def read_json(path, what: str = "scene"):
     return loads(text, f"{what} {path}")
 
 
-def _no_constant(name: str):
-    raise ValueError(f"{name} is not a JSON number")
-
-
 def loads(text: str, what: str):
-    """json.loads refusing NaN / Infinity and over-deep nesting, as a SceneError naming ``what``."""
+    """json.loads with over-deep nesting and bad JSON as a SceneError naming ``what``."""
     try:
-        return json.loads(text, parse_constant=_no_constant)
+        return json.loads(text)
     except RecursionError:
         raise SceneError(f"{what} is nested too deeply") from None
     except ValueError as exc:

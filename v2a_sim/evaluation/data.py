@@ -39,7 +39,7 @@ class Predictions(NamedTuple):
 def read_jsonl(path: Path, what: str, numbered: bool = False) -> list:
     """Every record of a JSONL file; V2AError naming the file and line when it is bad.
 
-    NaN / Infinity (not JSON) and nesting too deep to parse are bad lines too.
+    A line nested too deep to parse is a bad line too (NaN is read; the field checks refuse it).
     ``numbered``: (line number, record) pairs."""
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -91,8 +91,8 @@ def check_instruction(r, path, line: int, n_objects: int | None = None) -> None:
             or (n_objects is not None and max(tg) >= n_objects):
         raise _bad(path, line, "targets", "must be 1 or 2 object indices of the scene"
                    + (f" (0..{n_objects - 1})" if n_objects else ""))
-    if type(r["params"]) is not dict:
-        raise _bad(path, line, "params", "must be a JSON object")
+    if type(r["params"]) is not dict or not all(type(v) in (str, int, bool) for v in r["params"].values()):
+        raise _bad(path, line, "params", "must be a JSON object of strings or integers")
     gt = r["gt_plan"]
     if type(gt) is not list or not gt or not all(type(t) is str for t in gt):
         raise _bad(path, line, "gt_plan", "must be a non-empty list of plan tokens")
