@@ -200,8 +200,8 @@ def _write(path: Path, data) -> str:
     return str(path)
 
 
-def cli_cases(tmp: Path, rng: random.Random) -> list:
-    """(argv, expected exit codes, description)."""
+def cli_cases(tmp: Path, rng: random.Random, n_random: int = 400) -> tuple:
+    """([(argv, expected exit codes, description)], number of malformed files written)."""
     import torch
 
     from muble_writer import combined, scene as muble_scene
@@ -218,10 +218,47 @@ def cli_cases(tmp: Path, rng: random.Random) -> list:
         lambda f: ["render", "--scene", f, "--out", str(tmp / "render_out")],
         lambda f: ["rollout", "--scene", f, "--task", "pick_up", "--targets", "0", "--plan", "move::0"],
     )
+    files = 0
     for k, (data, what) in enumerate(malformed_scenes(rng, base_m, base_o)):
         f = _write(tmp / f"scene_{k}.json", data)
+        files += 1
         for c in commands:
             cases.append((c(f), {2}, f"scene {what}"))
+    # more files: two or three bad fields at once, each file through one command
+    fields = sorted(BAD)
+    for k in range(n_random):
+        rec = json.loads(json.dumps(rng.choice((base_m, base_o))))
+        what = []
+        for _ in range(rng.randint(2, 3)):
+            field = rng.choice(fields)
+            v = rng.choice([x for x in BAD[field] if x is not None])
+            j = rng.randrange(len(rec["objects"]))
+            rec["objects"][j][field] = v
+            what.append(f"{j}.{field}")
+        f = _write(tmp / f"scene_r{k}.json", _dump(rec))
+        files += 1
+        cases.append((commands[k % len(commands)](f), {2}, f"scene {' '.join(what)}"))
+    # SHOP-VRB files broken where only they can be
+    from muble_writer import shop_vrb_scene
+    sv = shop_vrb_scene(0)
+    sv_breaks = [("directions", None), ("directions", {"front": [0, 0, 1], "right": [0, 1, 0]}),
+                 ("directions", {"front": [NAN, 0, 0], "right": [0, 1, 0]}), ("directions", "x")]
+    for k, (key, v) in enumerate(sv_breaks):
+        rec = json.loads(json.dumps(sv))
+        if v is None:
+            del rec[key]
+        else:
+            rec[key] = v
+        f = _write(tmp / f"shop_vrb_{k}.json", _dump(rec))
+        files += 1
+        cases.append((commands[k % 4](f), {2}, f"SHOP-VRB {key}={str(v)[:20]}"))
+    for k, (field, v) in enumerate((("name", "spaceship"), ("name", 5), ("3d_coords", [NAN, 0, 0]),
+                                    ("rotation", "x"), ("3d_coords", "a"), ("rotation", INF))):
+        rec = json.loads(json.dumps(sv))
+        rec["objects"][1][field] = v
+        f = _write(tmp / f"shop_vrb_o{k}.json", _dump(rec))
+        files += 1
+        cases.append((commands[k % 4](f), {2}, f"SHOP-VRB object 1 {field}={str(v)[:20]}"))
     # command-line values
     task = ["--task", "pick_up"]
     for tg in ("０", "²", "١", "9" * 5000, "-1", "0,1,2", "", "a", "0,,1", "99", " 0"):
@@ -265,7 +302,9 @@ def cli_cases(tmp: Path, rng: random.Random) -> list:
 
     def dataset(mut_insts=None, mut_scenes=None, meta=None, raw_inst=None) -> str:
         nonlocal mk
+        nonlocal files
         mk += 1
+        files += 1
         d = tmp / f"data_{mk}"
         (d / "test").mkdir(parents=True)
         (d / "dataset.json").write_text(meta if meta is not None else (data / "dataset.json").read_text())
@@ -321,6 +360,7 @@ def cli_cases(tmp: Path, rng: random.Random) -> list:
               json.dumps({"id": insts[2]["id"], "plan": "move::" + "9" * 5000})]
     for k, line in enumerate(plines):
         pf = _write(tmp / f"preds_{k}.jsonl", line + "\n")
+        files += 1
         cases.append((["evaluate", "--data", good_data, "--split", "test", "--predictions", pf], {0},
                       f"prediction line {line[:15]!r}"))
     pf = _write(tmp / "preds_bad.jsonl", b"\xff\xfe")
@@ -350,19 +390,21 @@ def cli_cases(tmp: Path, rng: random.Random) -> list:
     for k, b in enumerate(breaks):
         path = tmp / f"ckpt_{k}.pt"
         torch.save(b, path)
+        files += 1
         cases.append((["predict", "--model", str(path), "--data", good_data, "--split", "test", "--out",
                        str(tmp / "p.jsonl")], {2}, f"checkpoint break {k}"))
     for raw, what in ((b"", "empty checkpoint"), (b"not a checkpoint", "text checkpoint"),
                       (b"PK\x03\x04junk", "bad zip")):
         path = tmp / f"ckpt_{what.replace(' ', '_')}.pt"
         path.write_bytes(raw)
+        files += 1
         cases.append((["predict", "--model", str(path), "--data", good_data, "--split", "test", "--out",
                        str(tmp / "p.jsonl")], {2}, what))
     # generate: bad values, and an --out in a folder that does not exist
     for extra in (["--seed", "x"], ["--seed", "²"], ["--seed", "9" * 5000], ["--workers", "0"], ["--preset", "huge"]):
         cases.append((["generate", "--out", str(tmp / "gen"), "--quiet", *extra], {2}, f"generate {extra}"))
     cases.append((["generate", "--out", str(tmp / "no" / "such" / "gen"), "--quiet"], {2}, "generate --out missing"))
-    return cases
+    return cases, files
 
 
 def run_inprocess(argv) -> tuple:
@@ -427,7 +469,7 @@ def judge(cases, runner) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plans", type=int, default=100_000)
-    ap.add_argument("--files", type=int, default=500, help="at least this many CLI cases (all are run)")
+    ap.add_argument("--files", type=int, default=500, help="at least this many malformed files through the CLI")
     ap.add_argument("--subprocess", type=int, default=30, help="CLI cases also run as real processes")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--quiet-examples", action="store_true")
@@ -436,8 +478,8 @@ def main(argv=None) -> int:
     res = fuzz_plans(a.plans, a.seed)
     rng = random.Random(a.seed)
     with tempfile.TemporaryDirectory() as d:
-        cases = cli_cases(Path(d), rng)
-        assert len(cases) >= a.files, f"only {len(cases)} CLI cases"
+        cases, files = cli_cases(Path(d), rng, max(0, a.files - 150))
+        assert files >= a.files, f"only {files} malformed files"
         t0 = time.perf_counter()
         inproc = judge(cases, run_inprocess)
         dt = time.perf_counter() - t0
@@ -445,7 +487,7 @@ def main(argv=None) -> int:
         t1 = time.perf_counter()
         sub = judge(sample, run_subprocess)
         dt_sub = time.perf_counter() - t1
-    res.update({"cli_cases": len(cases), **{f"cli_{k}": v for k, v in inproc.items()},
+    res.update({"malformed_files": files, "cli_cases": len(cases), **{f"cli_{k}": v for k, v in inproc.items()},
                 "cli_cases_per_s": round(len(cases) / dt, 1), "subprocess_cases": len(sample),
                 **{f"subprocess_{k}": v for k, v in sub.items()},
                 "subprocess_cases_per_s": round(len(sample) / dt_sub, 2)})
