@@ -127,14 +127,13 @@ def _number(v, where: str, key: str, lo: float | None = None, hi: float | None =
     return v
 
 
-_NUMERIC = frozenset((int, float))
-
-
 def _vector(v, where: str, key: str, n: int) -> tuple:
-    if type(v) is list and len(v) == n and _NUMERIC.issuperset(map(type, v)):
-        t = tuple(map(float, v))
-        if _isfinite(sum(t)) and max(map(abs, t)) < 1e15:  # the common case: one check for all
-            return t
+    if type(v) is list and len(v) == n:
+        for e in v:  # the common case: numbers, finite and not absurd (NaN fails the comparison)
+            if (type(e) is not float and type(e) is not int) or not -1e15 < e < 1e15:
+                break
+        else:
+            return tuple(map(float, v))
     if type(v) not in (list, tuple) or len(v) != n:
         raise _bad(where, key, f"must be a list of {n} numbers, not {_kind(v)}")
     return tuple(_number(e, where, key) for e in v)
@@ -152,7 +151,6 @@ def _text(d: dict, key: str, default, where: str) -> str:
 
 
 _TEXT_KEYS = ("file", "shape_file", "name", "size", "material", "colour", "color", "movability", "shape", "weight")
-_STR_OR_NONE = frozenset((str, type(None)))
 
 
 def _get(d: dict, key: str, default):
@@ -190,13 +188,16 @@ def _bbox(v, where: str) -> tuple:
         if missing:
             raise _bad(where, "bbox", f"lacks {', '.join(missing)} (it is {{\"x\": .., \"y\": .., \"z\": ..}})")
         v = [v["x"], v["y"], v["z"]]
-    if type(v) is list and len(v) == 3 and _NUMERIC.issuperset(map(type, v)):
-        t = tuple(map(float, v))
-        if _isfinite(sum(t)) and EXTENT_M[0] <= min(t) and max(t) <= EXTENT_M[1]:
-            return t
+    lo, hi = EXTENT_M
+    if type(v) is list and len(v) == 3:
+        for e in v:
+            if (type(e) is not float and type(e) is not int) or not lo <= e <= hi:
+                break
+        else:
+            return tuple(map(float, v))
     if type(v) not in (list, tuple) or len(v) != 3:
         raise _bad(where, "bbox", f"must be three extents in metres, not {_kind(v)}")
-    return tuple(_number(e, where, "bbox", *EXTENT_M) for e in v)
+    return tuple(_number(e, where, "bbox", lo, hi) for e in v)
 
 
 def _object(catalogue, i: int, d: dict, generator: bool = False, where: str = "") -> SceneObject:
@@ -205,10 +206,10 @@ def _object(catalogue, i: int, d: dict, generator: bool = False, where: str = ""
     where = f"{where}object {i}"
     if type(d) is not dict:
         raise SceneError(f"{where} is not a JSON object ({_kind(d)})")
-    if not _STR_OR_NONE.issuperset(map(type, map(d.get, _TEXT_KEYS))) \
-            or max(map(len, filter(None, map(d.get, _TEXT_KEYS))), default=0) > TEXT_MAX:
-        for key in _TEXT_KEYS:  # name the first bad one
-            _text(d, key, None, where)
+    for key in _TEXT_KEYS:
+        v = d.get(key)
+        if v is not None and (type(v) is not str or len(v) > TEXT_MAX):
+            _text(d, key, None, where)  # raises, naming the field
     raw_file = d.get("file", d.get("shape_file"))
     name_v = d.get("name")
     file = (_stem(raw_file) if raw_file else "") or (name_v or "").replace(" ", "_")
