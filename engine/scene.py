@@ -403,21 +403,23 @@ def _is_shop_vrb(record) -> bool:
         type(d) is dict and "bbox" not in d and "file" not in d and "orientation" not in d for d in objs)
 
 
-def from_record(record, catalogue=None, where: str = "") -> Scene:
+def from_record(record, catalogue=None, where: str = "", max_objects: int | None = None) -> Scene:
     """Build a scene from a record: ``{"objects": [...]}`` or a bare list of objects.
 
     Every field is checked (type, finite, physical range); a bad one is a SceneError of one
-    line naming ``where`` (e.g. "scene.json: "), the object and the field.
+    line naming ``where`` (e.g. "scene.json: "), the object and the field. ``max_objects``: the
+    readers of files pass MAX_OBJECTS (what the models and the twin support); code that builds a
+    scene of its own (the dataset's rule table holds every variant at once) passes none.
     """
     catalogue = catalogue or cat_mod.load()
     is_dict = type(record) is dict
     objs = record.get("objects") if is_dict else record
-    if is_dict and _is_shop_vrb(record) and len(objs) <= MAX_OBJECTS:
+    if is_dict and _is_shop_vrb(record):
         objs = _shop_vrb_layout(catalogue, record, where)
     if type(objs) is not list or not objs:
         raise SceneError(f"{where}a scene needs a non-empty 'objects' list")
-    if len(objs) > MAX_OBJECTS:
-        raise SceneError(f"{where}the scene has {len(objs)} objects; at most {MAX_OBJECTS} are supported")
+    if max_objects is not None and len(objs) > max_objects:
+        raise SceneError(f"{where}the scene has {len(objs)} objects; at most {max_objects} are supported")
     name = ""
     generator = False
     if is_dict:
@@ -464,7 +466,8 @@ def load(path, index: int | None = None) -> Scene:
 
     A combined file (MuBlE / SHOP-VRB ``{"info": .., "scenes": [...]}``) needs ``index``: the
     position of the scene in its ``scenes`` list."""
-    return from_record(*select(read_json(path), path, index))
+    record, _, where = select(read_json(path), path, index)
+    return from_record(record, None, where, MAX_OBJECTS)
 
 
 def select(record, path, index: int | None = None) -> tuple:

@@ -39,7 +39,10 @@ def _check(args) -> None:
         out_file(base + ".json", "--out")
     if args.videos:
         out_dir(args.videos, "--videos")
-    load_split(args.data, args.split)
+    load_split(args.data, args.split, keys=COMPARE_KEYS)
+
+
+COMPARE_KEYS = ("id", "scene_index", "task", "valid", "targets", "params", "gt_plan")  # what compare reads
 
 
 def _base(out: str) -> str:

@@ -33,7 +33,7 @@ def run(args) -> int:
     split = ev_data.load_split(args.data, args.split)  # every record checked before the model reads it
     if args.scenes:
         for k, rec in ev_data.read_jsonl(args.scenes, "scenes", numbered=True):
-            scene_mod.from_record(rec, where=f"{args.scenes} line {k}: ")
+            scene_mod.from_record(rec, where=f"{args.scenes} line {k}: ", max_objects=scene_mod.MAX_OBJECTS)
     slots = getattr(b.out, "max_objects", None)
     most = max((len(r["objects"]) for r in split.scenes.values()), default=0)
     if slots is not None and most > slots:

@@ -47,7 +47,7 @@ def _records(path: Path, limit):
         idx = rec.get("index", line_no - 1) if isinstance(rec, dict) else line_no - 1
         if type(idx) is not int or not 0 <= idx < 10**9:
             raise V2AError(f"{where}field 'index' must be a non-negative integer")
-        scene_mod.from_record(rec, where=where)
+        scene_mod.from_record(rec, where=where, max_objects=scene_mod.MAX_OBJECTS)
         out.append((idx, rec))
     return out
 

@@ -69,13 +69,19 @@ def _bad(path, line: int, key: str, why: str) -> V2AError:
     return V2AError(f"{path} line {line}: field {key!r} {why}")
 
 
-def check_instruction(r, path, line: int, n_objects: int | None = None) -> None:
-    """One instruction record: the keys spec section 6 promises, each of its type."""
+_DEFAULTS = {"id": "", "scene_index": 0, "task": "", "template_id": 0, "valid": True, "targets": [0],
+             "params": {}, "gt_plan": ["INVALID"]}  # what an absent optional key is checked as
+
+
+def check_instruction(r, path, line: int, n_objects: int | None = None, keys=INSTRUCTION_KEYS) -> None:
+    """One instruction record: the ``keys`` (spec section 6's), each of its type when present."""
     if type(r) is not dict:
         raise V2AError(f"{path} line {line} is not a JSON object")
-    missing = [key for key in INSTRUCTION_KEYS if key not in r]
+    missing = [key for key in keys if key not in r]
     if missing:
         raise V2AError(f"{path} line {line} lacks {', '.join(missing)}")
+    r = {k: r.get(k, _DEFAULTS[k]) for k in INSTRUCTION_KEYS} | {k: v for k, v in r.items()
+                                                                   if k not in INSTRUCTION_KEYS}
     if type(r["id"]) not in (str, int):
         raise _bad(path, line, "id", "must be a string or an integer")
     if type(r["scene_index"]) is not int or r["scene_index"] < 0:
@@ -100,7 +106,7 @@ def check_instruction(r, path, line: int, n_objects: int | None = None) -> None:
         raise _bad(path, line, "instruction", "must be a string")
 
 
-def load_split(data_dir, split: str, scenes: bool = True) -> Split:
+def load_split(data_dir, split: str, scenes: bool = True, keys=INSTRUCTION_KEYS) -> Split:
     """Read one split; ``scenes=False`` skips scenes.jsonl (baselines that never look).
 
     Every record is checked (scene records as the engine reads them); the first bad one is a
@@ -119,7 +125,7 @@ def load_split(data_dir, split: str, scenes: bool = True) -> Split:
             idx = r.get("index", k - 1) if type(r) is dict else k - 1
             if type(idx) is not int or idx < 0:
                 raise V2AError(f"{path} line {k}: field 'index' must be a non-negative integer")
-            sizes[idx] = len(scene_mod.from_record(r, where=f"{path} line {k}: "))
+            sizes[idx] = len(scene_mod.from_record(r, where=f"{path} line {k}: ", max_objects=scene_mod.MAX_OBJECTS))
             by_index[idx] = r
     path = folder / "instructions.jsonl"
     insts = []
@@ -130,7 +136,7 @@ def load_split(data_dir, split: str, scenes: bool = True) -> Split:
                 raise V2AError(f"{path} line {k}: field 'scene_index' names scene {r['scene_index']}, "
                                f"which {folder / 'scenes.jsonl'} lacks")
             n = sizes[r["scene_index"]]
-        check_instruction(r, path, k, n)
+        check_instruction(r, path, k, n, keys)
         insts.append(r)
     return Split(split, by_index, insts, _meta(root))
 
