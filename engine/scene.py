@@ -430,7 +430,7 @@ def from_record(record, catalogue=None, where: str = "", max_objects: int | None
     objects = tuple(_object(catalogue, i, d, generator or (type(d) is dict and type(d.get("bbox")) is dict), where)
                     for i, d in enumerate(objs))
     rels = None
-    if is_dict and record.get("relationships") is not None:  # checked in every record, used from generators
+    if is_dict and record.get("relationships") not in (None, {}):  # checked in every record, used from generators
         rels = _relationships(record["relationships"], len(objects), where)
         if not generator:
             rels = None  # ours are derived from the coordinates: relate() recomputes them

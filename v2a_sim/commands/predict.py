@@ -33,6 +33,8 @@ def run(args) -> int:
     split = ev_data.load_split(args.data, args.split)  # every record checked before the model reads it
     if args.scenes:
         for k, rec in ev_data.read_jsonl(args.scenes, "scenes", numbered=True):
+            if isinstance(rec, dict) and rec.get("objects") == []:
+                continue  # an inferred scene where the detector found nothing: the model reads it empty
             scene_mod.from_record(rec, where=f"{args.scenes} line {k}: ", max_objects=scene_mod.MAX_OBJECTS)
     slots = getattr(b.out, "max_objects", None)
     most = max((len(r["objects"]) for r in split.scenes.values()), default=0)
