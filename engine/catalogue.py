@@ -9,14 +9,13 @@ instance the visible attributes, the weight and the nominal mesh extents.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+from .assets import asset
 from .errors import CatalogueError, choices
 
-ASSETS = Path(os.environ.get("V2A_ASSETS", Path(__file__).resolve().parents[1] / "assets"))
 FLAT_SHAPES = frozenset({"flat", "long and thin shaped"})
 
 
@@ -86,7 +85,7 @@ class Catalogue:
 @lru_cache(maxsize=None)
 def load(path: str | None = None) -> Catalogue:
     """Read the catalogue (cached; the file is read once per process)."""
-    p = Path(path) if path else ASSETS / "catalogue.json"
+    p = Path(path) if path else asset("catalogue.json")
     try:
         doc = json.loads(p.read_text())
     except (OSError, ValueError) as exc:

@@ -188,9 +188,9 @@ def test_a_fragile_part_the_fingers_carry_through_the_opening_goes_in_whole():
 def test_the_catalogue_finger_is_the_twin_finger():
     """finger_thickness_m is the Panda finger's thickness in assets/panda.xml (both collision boxes)."""
     import xml.etree.ElementTree as ET
-    from pathlib import Path
     from engine import catalogue
-    root = ET.parse(Path(__file__).resolve().parents[1] / "assets" / "panda.xml").getroot()
+    from engine.assets import asset
+    root = ET.parse(asset("panda.xml")).getroot()
     boxes = [g for g in root.iter("geom") if g.get("name", "").endswith("_finger_collision")]
     assert len(boxes) == 2
     for g in boxes:

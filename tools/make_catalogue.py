@@ -9,11 +9,14 @@ without the pack. Run: ``python tools/make_catalogue.py [PACK_DIR]``.
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from engine.assets import asset  # noqa: E402  (the checkout on the path first: run as a script)
+from v2a_sim.files import atomic_write  # noqa: E402
 
 # Per material: whether it breaks when dropped, and the hidden measurable
 # values. stiffness in N/mm (squeeze force per finger travel), roughness as
@@ -159,10 +162,8 @@ def main(pack: Path) -> None:
         "rules": RULES,
         "instances": instances,
     }
-    out = ROOT / "assets" / "catalogue.json"
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(doc, indent=1, sort_keys=False) + "\n")
-    os.replace(tmp, out)
+    out = asset("catalogue.json")
+    atomic_write(out, json.dumps(doc, indent=1, sort_keys=False) + "\n")
     print(f"wrote {out} with {len(instances)} instances")
 
 

@@ -13,7 +13,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import NamedTuple
 
-from engine.catalogue import ASSETS
+from engine.assets import asset
 from engine.scene import RELATIONS
 
 from .programs import Ref, apply_filters
@@ -32,7 +32,7 @@ class Template(NamedTuple):
 
 @lru_cache(maxsize=None)
 def load(path: str | None = None) -> dict:
-    return json.loads(Path(path or ASSETS / "language.json").read_text())
+    return json.loads(Path(path or asset("language.json")).read_text())
 
 
 @lru_cache(maxsize=None)

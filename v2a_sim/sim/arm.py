@@ -14,11 +14,10 @@ Sites: ``tcp`` (between the fingertip pads), ``ft_site``, ``suction_site``.
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-ARM_XML = Path(__file__).resolve().parents[2] / "assets" / "panda.xml"
+from engine.assets import asset
+
 JOINTS = tuple(f"joint{i}" for i in range(1, 8))
 ACTUATORS = tuple(f"actuator{i}" for i in range(1, 8))
 FINGER_JOINTS = ("finger_joint1", "finger_joint2")
@@ -52,4 +51,4 @@ def home_ctrl() -> np.ndarray:
 def load_spec():
     """A fresh MjSpec of the arm alone (with its defaults, sensors and actuators)."""
     import mujoco
-    return mujoco.MjSpec.from_file(str(ARM_XML))
+    return mujoco.MjSpec.from_file(str(asset("panda.xml")))

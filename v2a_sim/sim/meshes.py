@@ -1,8 +1,8 @@
 """Where an object's meshes come from: the SHOP-VRB pack or procedural shapes.
 
 The pack directory is the env var ``V2A_SHOP_VRB`` when set, else
-``../shared/shop_vrb`` beside the repository when present, else there is none
-and every object is procedural.  ``V2A_MESHES=procedural`` (or ``mode=
+``../shared/shop_vrb`` beside the checkout when present (an installed wheel has
+no checkout, so no default), else there is none and every object is procedural.  ``V2A_MESHES=procedural`` (or ``mode=
 "procedural"``) forces procedural meshes even when the pack is there.
 
 Pack meshes are in metres with the origin at the bottom centre, z up, and are
@@ -19,9 +19,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from engine.assets import checkout
+
 from . import procedural
 
-REPO = Path(__file__).resolve().parents[2]
 MODES = ("auto", "pack", "procedural")
 
 
@@ -42,7 +43,10 @@ def pack_dir() -> Path | None:
     if env:
         p = Path(env).expanduser()
         return p if (p / "meshes").is_dir() else None
-    p = REPO.parent / "shared" / "shop_vrb"
+    root = checkout()
+    if root is None:
+        return None
+    p = root.parent / "shared" / "shop_vrb"
     return p if (p / "meshes").is_dir() else None
 
 
