@@ -77,6 +77,8 @@ def plot(rows, path: str) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from v2a_sim.files import atomic_path
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for flat, style in ((False, "o-"), (True, "s--")):
         rs = [r for r in rows if r["flat"] == flat]
@@ -89,9 +91,8 @@ def plot(rows, path: str) -> None:
     ax.legend()
     ax.set_title("move::down without its avoid: is the neighbour touched?", fontsize=10)
     fig.tight_layout()
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, path)
+    with atomic_path(path, ".png") as tmp:
+        fig.savefig(tmp, dpi=110)
 
 
 def main() -> None:

@@ -6,12 +6,12 @@ JSON-able values and tensors (``to_state``), written atomically and read with
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import torch
 
 from engine.errors import V2AError
+from v2a_sim.files import atomic_path
 
 from . import decode, features, nets, symbolic
 from .vocab import PlanSpace, TokenVocab, WordVocab, program_tokens
@@ -95,10 +95,9 @@ class Bundle:
 
 def save(bundle: Bundle, path, extra: dict | None = None) -> None:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    torch.save(bundle.to_state(extra), tmp)
-    os.replace(tmp, path)
+    path.parent.mkdir(parents=True, exist_ok=True)  # written after training: never fail on the folder
+    with atomic_path(path, ".pt") as tmp:
+        torch.save(bundle.to_state(extra), tmp)
 
 
 def load(path) -> Bundle:

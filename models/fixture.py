@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import random
 from pathlib import Path
 
 from engine import catalogue as cat_mod, geometry, planner, scene as scene_mod
 from engine.world import World
+from v2a_sim.files import atomic_write
 
 TEMPLATES = (  # (template id, task, text, needs a direction)
     (1, "pick_up", "pick up the {0}", False),
@@ -119,6 +119,4 @@ def write(out_dir, seed: int = 0, scenes_per_split: int = 12, per_scene: int = 6
 
 
 def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    atomic_write(path, text)

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
+
+from v2a_sim.files import atomic_write
 
 SPLITS = ("train", "val", "test", "benchmark")
 
@@ -24,9 +25,7 @@ def _lines(path: Path) -> list:
 
 
 def _write(path: Path, rows: list) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    tmp.write_text("".join(json.dumps(r) + "\n" for r in rows))
-    os.replace(tmp, path)
+    atomic_write(path, "".join(json.dumps(r) + "\n" for r in rows))
 
 
 def merge(out, sources: list) -> dict:

@@ -37,3 +37,8 @@ def test_suffix_kept_for_format_sniffing_writers(tmp_path):
         assert tmp.suffix == ".mp4" and tmp.parent == tmp_path
         tmp.write_bytes(b"x")
     assert (tmp_path / "v.mp4").read_bytes() == b"x"
+
+
+def test_fsync_write(tmp_path):
+    p = atomic_write(tmp_path / "s.jsonl", "a\n", fsync=True)
+    assert p.read_text() == "a\n" and os.listdir(tmp_path) == ["s.jsonl"]

@@ -42,11 +42,14 @@ def atomic_path(path, suffix: str = "") -> Iterator[Path]:
             os.unlink(tmp)
 
 
-def atomic_write(path, data: str | bytes) -> Path:
-    """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically; returns the path."""
-    with atomic_path(path, Path(path).suffix) as tmp:
-        if isinstance(data, bytes):
-            tmp.write_bytes(data)
-        else:
-            tmp.write_text(data, encoding="utf-8")
+def atomic_write(path, data: str | bytes, fsync: bool = False) -> Path:
+    """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically; returns the path.
+
+    ``fsync`` flushes the data to disk before the rename (for files a resumed job trusts).
+    """
+    with atomic_path(path, Path(path).suffix) as tmp, open(tmp, "wb") as fh:
+        fh.write(data if isinstance(data, bytes) else data.encode("utf-8"))
+        if fsync:
+            fh.flush()
+            os.fsync(fh.fileno())
     return Path(path)

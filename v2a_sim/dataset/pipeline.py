@@ -12,12 +12,12 @@ concatenated in order into ``DIR/<split>/*.jsonl`` (atomically) and
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 from typing import NamedTuple
 
 from engine.errors import V2AError
+from v2a_sim.files import atomic_path, atomic_write
 
 from . import instructions as ins
 from . import scenes
@@ -128,12 +128,7 @@ def scene_rel(record: dict) -> dict:
 
 # ---------------------------------------------------------------- files
 def write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    atomic_write(path, text, fsync=True)
 
 
 def shard_paths(partial: Path, job: Job) -> tuple:
@@ -188,12 +183,10 @@ def assemble(out: Path, partial: Path, seed: int, preset_name: str) -> dict:
         mine = [j for j in jobs(preset) if j.split == split]
         for kind, pos in (("scenes", 0), ("instructions", 1)):
             dest = out / split / f"{kind}.jsonl"
-            tmp = dest.with_name(f".{dest.name}.tmp{os.getpid()}")
-            with open(tmp, "w") as f:
+            with atomic_path(dest, ".jsonl") as tmp, open(tmp, "w") as f:
                 for j in mine:
                     with open(shard_paths(partial, j)[pos]) as src:
                         shutil.copyfileobj(src, f)
-            os.replace(tmp, dest)
         st = [json.loads(shard_paths(partial, j)[2].read_text()) for j in mine]
         merged = {k: sum(s[k] for s in st) for k in st[0]}
         counts[split] = {"scenes": merged["scenes"], "instructions": merged["instructions"], "valid": merged["valid"]}

@@ -1,10 +1,7 @@
 """An evaluation report as Markdown and as a Figure-5-style bar chart."""
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
-from engine.errors import V2AError
+from v2a_sim.files import atomic_path, atomic_write
 
 HEADLINE = ("SR", "VSR", "ISR", "HSR")
 
@@ -72,13 +69,7 @@ def _per_template(r: dict) -> list:
 
 
 def write_text(path, text: str) -> None:
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise V2AError(f"cannot write {path}: {exc.strerror or exc}") from None
+    atomic_write(path, text)
 
 
 def plot(r: dict, path, title: str = "") -> None:
@@ -107,12 +98,8 @@ def plot(r: dict, path, title: str = "") -> None:
     ax.legend(loc="upper right")
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp.png")
     try:
-        fig.savefig(tmp, format="png")
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise V2AError(f"cannot write {path}: {exc.strerror or exc}") from None
+        with atomic_path(path, ".png") as tmp:
+            fig.savefig(tmp, format="png")
     finally:
         plt.close(fig)

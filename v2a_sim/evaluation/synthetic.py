@@ -10,7 +10,6 @@ blind-prior baseline's keyword rules; it is not the generator's templates.
 from __future__ import annotations
 
 import json
-import os
 import random
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from engine import catalogue as cat_mod
 from engine import planner, scene as scene_mod, tasks as tasks_mod
 from engine.tokens import DIRS
 from engine.world import World
+from v2a_sim.files import atomic_write
 
 PHRASES = {  # task -> text with {a}, {b}, {d}; also a template id base
     "pick_up": "pick up the {a}", "open": "open the {a}", "measure_weight": "measure the weight of the {a}",
@@ -100,6 +100,4 @@ def _jsonl(path: Path, rows) -> None:
 
 
 def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    atomic_write(path, text)

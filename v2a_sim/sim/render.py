@@ -148,22 +148,6 @@ class Renderer:
 FILES = ("rgb.png", "depth.npy", "seg.png")
 
 
-def _atomic_write(path, payload: bytes) -> None:
-    import os
-    import tempfile
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(payload)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _png(img) -> bytes:
     import cv2
     ok, buf = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, 3])
@@ -187,10 +171,12 @@ def output_paths(out_dir, prefix: str = "") -> dict:
 
 def write_frames(frames: Frames, out_dir, prefix: str = "") -> dict:
     """Write rgb.png, depth.npy (float32 metres) and seg.png (uint8 labels) atomically."""
+    from v2a_sim.files import atomic_write
     paths = output_paths(out_dir, prefix)
-    _atomic_write(paths["rgb"], _png(np.ascontiguousarray(frames.rgb[..., ::-1])))
-    _atomic_write(paths["depth"], _npy(frames.depth))
-    _atomic_write(paths["seg"], _png(frames.seg))
+    paths["rgb"].parent.mkdir(parents=True, exist_ok=True)  # out_dir is this function's output
+    atomic_write(paths["rgb"], _png(np.ascontiguousarray(frames.rgb[..., ::-1])))
+    atomic_write(paths["depth"], _npy(frames.depth))
+    atomic_write(paths["seg"], _png(frames.seg))
     return paths
 
 

@@ -6,12 +6,11 @@ It is written to a temporary file and moved into place (``os.replace``).
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from engine.errors import V2AError
+from v2a_sim.files import atomic_path
 
 FORMAT = "v2a-vision-1"
 
@@ -59,16 +58,9 @@ def get(name: str, **overrides) -> Config:
 
 def save(path, payload: dict) -> None:
     import torch
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".pt", dir=path.parent)
-    os.close(fd)
-    try:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)  # after hours of training: never fail on the folder
+    with atomic_path(path, ".pt") as tmp:
         torch.save(payload, tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def load(path) -> dict:

@@ -12,14 +12,13 @@ three files are missing are skipped (and counted).
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
 from engine.errors import V2AError
+from v2a_sim.files import atomic_path
 
 from . import camera, labels
 
@@ -145,14 +144,8 @@ def object_entries(records, rgb, depth, seg, cam, size: int = CROP) -> dict:
 
 
 def _atomic_savez(path: Path, **arrays) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".npz", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path, ".npz") as tmp:
         np.savez(tmp, **arrays)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _read_split(split_dir: Path, limit, size: int, progress: bool) -> dict:

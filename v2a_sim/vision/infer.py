@@ -18,11 +18,11 @@ ground truth, objects are ordered left to right in the image.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from v2a_sim.files import atomic_write
 
 from . import labels, segment
 
@@ -70,10 +70,5 @@ def scene_record(dets: list, base: dict | None = None, gt_seg=None) -> dict:
 
 
 def write_jsonl(path, records: list) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.writelines(json.dumps(r) + "\n" for r in records)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)  # an inferred split's folder (DIR/<split>/scenes.jsonl)
+    atomic_write(path, "".join(json.dumps(r) + "\n" for r in records))

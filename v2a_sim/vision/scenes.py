@@ -9,9 +9,9 @@ the instruction generator.  A full ``v2a generate`` dataset works as well.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
+
+from v2a_sim.files import atomic_write
 
 CLOSE_SHARE = 0.35  # as the generator's presets
 
@@ -34,11 +34,6 @@ def write(out, counts: dict, seed: int = 0) -> dict:
     for split, n in counts.items():
         d = Path(out) / split
         d.mkdir(parents=True, exist_ok=True)
-        text = "".join(json.dumps(r) + "\n" for r in split_records(seed, split, n))
-        fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, d / "scenes.jsonl")
+        atomic_write(d / "scenes.jsonl", "".join(json.dumps(r) + "\n" for r in split_records(seed, split, n)))
         done[split] = n
     return done
