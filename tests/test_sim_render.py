@@ -159,3 +159,15 @@ def test_render_split_workers_give_the_same_bytes(tmp_path, capsys):
         p.unlink()
     assert main(base) == 0
     assert {p.name: p.read_bytes() for p in img.iterdir()} == two and len(two) == 9
+
+
+def test_two_live_renderers_each_draw_their_own_twin():
+    """A Renderer draws into its own framebuffer even when another one was made after it."""
+    from v2a_sim.sim import render
+    a_twin, b_twin = sc.build(KITCHEN), sc.build({"objects": KITCHEN["objects"][:1]})
+    alone = render.render_twin(a_twin, 96, 64).rgb
+    with render.Renderer(a_twin, 96, 64) as ra, render.Renderer(b_twin, 96, 64) as rb:
+        b = rb.render(sc.home_data(b_twin), depth=False, seg=False).rgb
+        a = ra.render(sc.home_data(a_twin), depth=False, seg=False).rgb
+    np.testing.assert_array_equal(a, alone)
+    assert not np.array_equal(a, b)

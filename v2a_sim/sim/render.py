@@ -110,6 +110,7 @@ class Renderer:
     def render(self, data, rgb: bool = True, depth: bool = True, seg: bool = True) -> Frames:
         """Update the scene from ``data`` and draw the requested images."""
         _gl_context()
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)  # this renderer's, not the last made
         mujoco.mjv_updateScene(self.model, data, self._opt, self._pert, self._cam,
                                mujoco.mjtCatBit.mjCAT_ALL, self._scn)
         out_rgb = out_depth = out_seg = None
