@@ -53,7 +53,8 @@ def main() -> None:
     figures["instructions"] = rep["gt"]
     met = {k: (figures[k] is not None and (figures[k] <= v if k == "median_wall_s_gt" else figures[k] >= v))
            for k, v in TARGETS.items()}
-    print(json.dumps({**figures, "corrupt_rollouts": rep["corrupt"], "physical_failures_gt": rep["physical_failures_gt"],
+    print(json.dumps({**figures, "corrupt_rollouts": rep["corrupt"],
+                      "physical_failures_gt": rep["physical_failures_gt"],
                       "confusion_corrupt": rep["confusion_corrupt"],
                       "corrupt_by_symbolic_error": rep["corrupt_by_symbolic_error"], "targets": TARGETS, "met": met,
                       "all_met": all(met.values())}))

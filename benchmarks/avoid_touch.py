@@ -66,7 +66,10 @@ def summary(rows) -> dict:
         key = f"{'flat' if r['flat'] else 'tall'}_{int(r['gap'] / BIN_M) * BIN_M * 100:.1f}cm"
         bins[key][0] += 1
         bins[key][1] += r["hit"]
-    rate = lambda rs: round(sum(r["hit"] for r in rs) / len(rs), 4) if rs else None  # noqa: E731
+
+    def rate(rs):
+        return round(sum(r["hit"] for r in rs) / len(rs), 4) if rs else None
+
     return {"pairs": len(rows), "touch_rate": rate(rows),
             "touch_rate_tall": rate([r for r in rows if not r["flat"]]),
             "touch_rate_flat": rate([r for r in rows if r["flat"]]),
@@ -83,8 +86,10 @@ def plot(rows, path: str) -> None:
     for flat, style in ((False, "o-"), (True, "s--")):
         rs = [r for r in rows if r["flat"] == flat]
         xs = sorted({int(r["gap"] / BIN_M) for r in rs})
-        ys = [sum(r["hit"] for r in rs if int(r["gap"] / BIN_M) == x) / sum(1 for r in rs if int(r["gap"] / BIN_M) == x) for x in xs]
-        ax.plot([(x + 0.5) * BIN_M * 100 for x in xs], ys, style, label=f"neighbour {'under' if flat else 'over'} {FLAT_M * 100:.0f} cm tall")
+        hits = [[r["hit"] for r in rs if int(r["gap"] / BIN_M) == x] for x in xs]
+        ys = [sum(h) / len(h) for h in hits]
+        ax.plot([(x + 0.5) * BIN_M * 100 for x in xs], ys, style,
+                label=f"neighbour {'under' if flat else 'over'} {FLAT_M * 100:.0f} cm tall")
     ax.set_xlabel("footprint gap to the unlisted close neighbour (cm)")
     ax.set_ylabel("share touched")
     ax.set_ylim(0, 1)

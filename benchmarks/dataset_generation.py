@@ -24,10 +24,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from engine import planner  # noqa: E402
-from engine import scene as scene_mod  # noqa: E402
-from engine.world import World  # noqa: E402
-from v2a_sim.dataset import pipeline, runner  # noqa: E402
+from engine import planner
+from engine import scene as scene_mod
+from engine.world import World
+from v2a_sim.dataset import pipeline, runner
 
 PAPER = sum(pipeline.PRESETS["paper"].instructions.values())
 

@@ -29,10 +29,10 @@ from pathlib import Path
 
 sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "tests")]
 
-from scenes import random_scene  # noqa: E402
+from scenes import random_scene
 
-from engine import checker, planner, scene, tasks, tokens  # noqa: E402
-from engine.world import World  # noqa: E402
+from engine import checker, planner, scene, tasks, tokens
+from engine.world import World
 
 
 def mutate(rng, plan, vocab):

@@ -30,7 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from v2a_sim.evaluation import baselines, data, metrics, synthetic  # noqa: E402
+from v2a_sim.evaluation import baselines, data, metrics, synthetic
 
 
 def tiled(src: Path, split: str, n: int, out: Path) -> tuple:

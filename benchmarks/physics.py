@@ -15,10 +15,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import mujoco  # noqa: E402
+import mujoco
 
-from v2a_sim.sim import sampler  # noqa: E402
-from v2a_sim.sim import scene as sc  # noqa: E402
+from v2a_sim.sim import sampler
+from v2a_sim.sim import scene as sc
 
 STEPS, ROUNDS = 2000, 5
 

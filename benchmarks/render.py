@@ -16,11 +16,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from v2a_sim.sim import render as R  # noqa: E402  (selects the GL backend first)
-from v2a_sim.sim import sampler  # noqa: E402
-from v2a_sim.sim import scene as sc  # noqa: E402
+from v2a_sim.sim import render as R
+from v2a_sim.sim import sampler
+from v2a_sim.sim import scene as sc
 
-import mujoco  # noqa: E402
+import mujoco
 
 FRAMES, ROUNDS = 30, 4
 

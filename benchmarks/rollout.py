@@ -28,7 +28,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 
 def bare(ph, log) -> float:
-    """(wall, CPU) seconds of bare mj_step replaying a rollout's recorded inputs open loop: the same motion and contacts.
+    """(wall, CPU) seconds of bare mj_step replaying a rollout's recorded inputs open loop.
+
+    The same motion and contacts as the rollout, without the controllers' Python.
 
     Each logged tick is (ctrl, xfrc_applied or None, model edits or None), see
     ``Physics._record``: the controls, the suction wrenches and the run-time

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from .assets import asset
@@ -82,7 +82,7 @@ class Catalogue:
         return {a: tuple(sorted(v)) for a, v in vals.items()}
 
 
-@lru_cache(maxsize=None)
+@cache
 def load(path: str | None = None) -> Catalogue:
     """Read the catalogue (cached; the file is read once per process)."""
     p = Path(path) if path else asset("catalogue.json")

@@ -8,6 +8,8 @@ lids, measuring, held motions, appliances), registered when this module is impor
 """
 from __future__ import annotations
 
+import contextlib
+
 from .world import HOME, NONE, POINT, State, World, descendants, enclosing_closed, group
 
 PRIMITIVES: dict = {}
@@ -261,10 +263,8 @@ def avoid_needs(w: World, s: State) -> frozenset:
     tries = ((lambda: lowering(w, s)),) if not s.down else tuple(
         (lambda d=d: _pushing(w, s, d, *w.dirs[d])) for d in w.dirs)
     for t in tries:
-        try:
+        with contextlib.suppress(Fail):
             out.update(t()[0])
-        except Fail:
-            pass
     return frozenset(out)
 
 

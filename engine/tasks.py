@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from collections.abc import Callable
 
 from .errors import TaskError, choices
 from .tokens import DIRS
@@ -145,7 +145,10 @@ def _needs(flag: str, what: str):
 
 
 _LIFT = _needs("liftable", "is not liftable")
-_NEVER = lambda w, t, p: None  # noqa: E731
+
+
+def _NEVER(w, t, p):
+    return None
 
 
 # ---------------------------------------------------------------- the 22 tasks

@@ -34,7 +34,7 @@ class Bundle:
         self.mask = decode.grammar(out.invalid if isinstance(out, PlanSpace) else None)
 
     @classmethod
-    def new(cls, kind: str, config: dict, train_texts, train_programs=None) -> "Bundle":
+    def new(cls, kind: str, config: dict, train_texts, train_programs=None) -> Bundle:
         words = WordVocab.build(train_texts)
         if kind == "neuro_symbolic":
             out = TokenVocab.build(program_tokens(p) for p in train_programs)
@@ -82,7 +82,7 @@ class Bundle:
                 "features": self.feat.to_dict(), "weights": self.net.state_dict(), "info": extra or {}}
 
     @classmethod
-    def from_state(cls, st: dict) -> "Bundle":
+    def from_state(cls, st: dict) -> Bundle:
         if not isinstance(st, dict) or st.get("format") != FORMAT:
             raise V2AError("not a v2a model checkpoint")
         out = TokenVocab(st["out"]) if st["kind"] == "neuro_symbolic" else PlanSpace(st["out"])

@@ -40,7 +40,7 @@ class Featurizer:
         return {"values": self.values}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Featurizer":
+    def from_dict(cls, d: dict) -> Featurizer:
         return cls(d["values"])
 
     def object_vector(self, o: dict) -> list:

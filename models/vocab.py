@@ -35,7 +35,7 @@ class WordVocab:
         self.stoi = {w: i for i, w in enumerate(self.itos)}
 
     @classmethod
-    def build(cls, texts, min_count: int = 1) -> "WordVocab":
+    def build(cls, texts, min_count: int = 1) -> WordVocab:
         c = Counter(w for t in texts for w in words(t))
         kept = sorted(w for w, n in c.items() if n >= min_count)
         return cls(["<pad>", "<eos>", "<bos>", "<unk>"] + kept)
@@ -130,7 +130,7 @@ class TokenVocab:
         self.stoi = {t: i for i, t in enumerate(self.itos)}
 
     @classmethod
-    def build(cls, seqs) -> "TokenVocab":
+    def build(cls, seqs) -> TokenVocab:
         return cls(["<pad>", "<eos>", "<bos>", "<unk>"] + sorted({t for s in seqs for t in s}))
 
     def __len__(self) -> int:

@@ -7,10 +7,10 @@ import pytest
 sys.path.insert(0, os.path.dirname(__file__))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from scenes import random_scene  # noqa: E402
+from scenes import random_scene
 
-from engine import scene as scene_mod  # noqa: E402
-from engine.world import World  # noqa: E402
+from engine import scene as scene_mod
+from engine.world import World
 
 
 def obj(file, x, y, yaw_q=(1.0, 0.0, 0.0, 0.0), **kw):

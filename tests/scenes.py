@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import random
 
-from v2a_sim.sim.sampler import variant_object  # noqa: F401  (re-exported for the tests)
+from v2a_sim.sim.sampler import variant_object
 
 from engine import catalogue, geometry
 

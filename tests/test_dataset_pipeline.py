@@ -78,7 +78,7 @@ def test_a_dataset_of_another_catalogue_version_is_not_taken_for_this_one(tiny_o
 
 
 def test_layout_gives_the_paper_counts():
-    for split, total in pipeline.PRESETS["paper"].instructions.items():
+    for total in pipeline.PRESETS["paper"].instructions.values():
         n, extra = pipeline.layout(total)
         per = [pipeline.per_scene(k, n, extra) for k in range(n)]
         assert sum(per) == total and set(per) == {9, 10}

@@ -38,7 +38,8 @@ def test_start_state(kitchen):
 
 def test_kitchen_has_no_close_neighbours(kitchen):
     for i in range(kitchen.n):
-        assert primitives.avoid_needs(kitchen, kitchen.initial._replace(arm=i, xy=kitchen.initial.pos[i])) == frozenset()
+        at_i = kitchen.initial._replace(arm=i, xy=kitchen.initial.pos[i])
+        assert primitives.avoid_needs(kitchen, at_i) == frozenset()
 
 
 def test_move_to_and_lowering(kitchen):

@@ -105,7 +105,8 @@ def test_impossible_requests_are_invalid(name):
     t = tasks.get(name)
     rec = random_scene(rng, n=4)
     for i, k in enumerate(IMPOSSIBLE[name]):
-        rec["objects"][i] = dict(variant_object(rng, k), **{f: rec["objects"][i][f] for f in ("3d_coords", "orientation")})
+        pose = {f: rec["objects"][i][f] for f in ("3d_coords", "orientation")}
+        rec["objects"][i] = dict(variant_object(rng, k), **pose)
     w = World(scene.from_record(rec))
     p = {"direction": "left"} if t.params else {}
     r = planner.solve(w, name, tuple(range(t.arity)), p)
@@ -172,7 +173,8 @@ def test_a_fragile_part_let_go_on_a_narrow_deep_rim_falls_and_shatters():
     assert ("shattered", 0) in v.state.facts and not any(f[0] == "inside" for f in v.state.facts)
     r = planner.solve(w, "put_in", (0, 1))
     assert r.plan is None and "would fall" in r.reason
-    assert planner._bfs(w, tasks.get("put_in"), (0, 1), {}, planner.MAX_DEPTH).plan is None  # the rule, not just the reason
+    # the rule, not just the reason:
+    assert planner._bfs(w, tasks.get("put_in"), (0, 1), {}, planner.MAX_DEPTH).plan is None
 
 
 def test_a_fragile_part_the_fingers_carry_through_the_opening_goes_in_whole():

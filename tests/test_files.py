@@ -18,10 +18,9 @@ def test_write_replaces_whole_and_leaves_no_temporary(tmp_path):
 def test_failed_writer_keeps_the_old_file(tmp_path):
     p = tmp_path / "a.txt"
     atomic_write(p, "old")
-    with pytest.raises(RuntimeError):
-        with atomic_path(p) as tmp:
-            tmp.write_text("half")
-            raise RuntimeError("killed")
+    with pytest.raises(RuntimeError), atomic_path(p) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("killed")
     assert p.read_text() == "old"
     assert os.listdir(tmp_path) == ["a.txt"]
 

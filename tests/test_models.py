@@ -1,7 +1,6 @@
 """Learned baselines: vocabularies, subset, training, decoding, checkpoints, neuro-symbolic path."""
 from __future__ import annotations
 
-import json
 from collections import Counter
 
 import pytest

@@ -12,10 +12,10 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from test_sim_model import MODES, single  # noqa: E402
+from test_sim_model import MODES, single
 
-from v2a_sim.sim import scene as sc  # noqa: E402
-from v2a_sim.sim import suction  # noqa: E402
+from v2a_sim.sim import scene as sc
+from v2a_sim.sim import suction
 
 G = 9.81
 

@@ -6,11 +6,11 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import scene  # noqa: E402
+from test_control_grasp import scene
 
-from v2a_sim.control import geometry as geo  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.sim import meshes  # noqa: E402
+from v2a_sim.control import geometry as geo
+from v2a_sim.control.physics import new
+from v2a_sim.sim import meshes
 
 SOURCES = ["procedural"] + (["pack"] if meshes.pack_dir() is not None else [])
 

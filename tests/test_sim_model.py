@@ -9,10 +9,10 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from engine import catalogue  # noqa: E402
-from engine.errors import V2AError  # noqa: E402
-from v2a_sim.sim import arm, meshes, objects, procedural, sampler  # noqa: E402
-from v2a_sim.sim import scene as sc  # noqa: E402
+from engine import catalogue
+from engine.errors import V2AError
+from v2a_sim.sim import arm, meshes, objects, procedural, sampler
+from v2a_sim.sim import scene as sc
 
 CAT = catalogue.load()
 HAVE_PACK = meshes.pack_dir() is not None
@@ -89,7 +89,8 @@ def test_every_element_named_and_classed():
     twin = sc.build(single("kettle1"), "procedural")
     m, T = twin.model, mujoco.mjtObj
     for objtype, count in ((T.mjOBJ_BODY, m.nbody), (T.mjOBJ_GEOM, m.ngeom), (T.mjOBJ_JOINT, m.njnt),
-                           (T.mjOBJ_SITE, m.nsite), (T.mjOBJ_ACTUATOR, m.nu), (T.mjOBJ_SENSOR, m.nsensordata and m.nsensor),
+                           (T.mjOBJ_SITE, m.nsite), (T.mjOBJ_ACTUATOR, m.nu),
+                           (T.mjOBJ_SENSOR, m.nsensordata and m.nsensor),
                            (T.mjOBJ_CAMERA, m.ncam), (T.mjOBJ_LIGHT, m.nlight), (T.mjOBJ_MESH, m.nmesh)):
         got = names(m, objtype, count)
         start = 1 if objtype == T.mjOBJ_BODY else 0  # the world body is "world"

@@ -11,9 +11,9 @@ import pytest
 pytest.importorskip("mujoco")
 pytestmark = pytest.mark.render
 
-from v2a_sim.cli import main  # noqa: E402
-from v2a_sim.sim import sampler  # noqa: E402
-from v2a_sim.sim import scene as sc  # noqa: E402
+from v2a_sim.cli import main
+from v2a_sim.sim import sampler
+from v2a_sim.sim import scene as sc
 
 BG = {sc.SEG_ARM, sc.SEG_TABLE, sc.SEG_BACKGROUND}
 
@@ -57,7 +57,7 @@ def test_depth_is_finite_metres(frames):
     d = frames.depth
     assert d.shape == (320, 480) and d.dtype == np.float32 and np.isfinite(d).all()
     table = d[frames.seg == sc.SEG_TABLE]
-    assert 0.5 < table.min() and table.max() < 2.5  # camera is ~1.3 m from the table centre
+    assert table.min() > 0.5 and table.max() < 2.5  # camera is ~1.3 m from the table centre
     obj = d[frames.seg == 1]
     assert obj.mean() < np.median(d[frames.seg == sc.SEG_TABLE]) + 0.3
 

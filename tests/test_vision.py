@@ -112,7 +112,8 @@ def _det(name, size, colour, material, x, y, u0):
 
 
 def test_inferred_records_load_in_the_engine():
-    dets = [_det("mug", "small", "red", "ceramic", 0.5, 0.1, 20), _det("pot", "large", "metallic", "metal", 0.4, -0.2, 2)]
+    dets = [_det("mug", "small", "red", "ceramic", 0.5, 0.1, 20),
+            _det("pot", "large", "metallic", "metal", 0.4, -0.2, 2)]
     rec = infer.scene_record(dets, {"index": 3, "split": "test", "image_filename": "x.png"})
     sc = scene_mod.from_record(rec)
     assert [o.category for o in sc.objects] == ["pot", "mug"]  # left to right without ground truth
@@ -125,7 +126,8 @@ def test_inferred_records_load_in_the_engine():
 
 
 def test_inferred_records_follow_ground_truth_order():
-    dets = [_det("mug", "small", "red", "ceramic", 0.5, 0.1, 20), _det("pot", "large", "metallic", "metal", 0.4, -0.2, 2)]
+    dets = [_det("mug", "small", "red", "ceramic", 0.5, 0.1, 20),
+            _det("pot", "large", "metallic", "metal", 0.4, -0.2, 2)]
     gt = np.full((20, 30), 254, np.uint8)
     gt[5:10, 20:24] = 0  # ground-truth object 0 is where the mug was detected
     rec = infer.scene_record(dets, {"objects": [{}, {}]}, gt)

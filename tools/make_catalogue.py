@@ -15,8 +15,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from engine.assets import asset  # noqa: E402  (the checkout on the path first: run as a script)
-from v2a_sim.files import atomic_write  # noqa: E402
+from engine.assets import asset
+from v2a_sim.files import atomic_write
 
 # Per material: whether it breaks when dropped, and the hidden measurable
 # values. stiffness in N/mm (squeeze force per finger travel), roughness as

@@ -16,7 +16,7 @@ import random
 import signal
 import threading
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 
 from engine import planner, tasks as tasks_mod
 from engine import catalogue as cat_mod
@@ -43,7 +43,7 @@ class Balancer:
     valid: int = 0
     invalid: int = 0
 
-    def copy(self) -> "Balancer":
+    def copy(self) -> Balancer:
         return Balancer(dict(self.total), dict(self.by), self.valid, self.invalid)
 
     def want_valid(self) -> bool:
@@ -81,13 +81,13 @@ class Balancer:
 VALID_ONLY_TASKS = frozenset({"measure_roughness"})
 
 
-@lru_cache(maxsize=None)
+@cache
 def valid_only() -> frozenset:
     return frozenset(t.id for t in language.templates() if t.task in VALID_ONLY_TASKS)
 
 
 # ---------------------------------------------------------------- seeding tables
-@lru_cache(maxsize=None)
+@cache
 def rule_table(split: str) -> dict:
     """task -> {possible_by_rule: [((key, variant), ...), ...]} over the split's instances.
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import random
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import NamedTuple
 
@@ -30,12 +30,12 @@ class Template(NamedTuple):
     texts: tuple
 
 
-@lru_cache(maxsize=None)
+@cache
 def load(path: str | None = None) -> dict:
     return json.loads(Path(path or asset("language.json")).read_text())
 
 
-@lru_cache(maxsize=None)
+@cache
 def templates() -> tuple:
     lang = load()
     return tuple(Template(t["id"], t["task"], tuple(t["refs"]), tuple(t.get("texts") or lang["tasks"][t["task"]]))

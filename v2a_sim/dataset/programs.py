@@ -36,7 +36,7 @@ class Ref(NamedTuple):
     filters: tuple  # ((attr, value), ...) applied in order
     noun: str  # "name" | "generic" | "shape": what the head noun of the phrase is
     relation: str | None = None  # base set = relate(anchor, relation); None = the scene
-    anchor: "Ref | None" = None
+    anchor: Ref | None = None
     plural: bool = False  # "the red one of the mugs"
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import hashlib
 import math
 import random
-from functools import lru_cache
+from functools import cache
 from typing import NamedTuple
 
 from engine import catalogue as cat_mod
@@ -41,7 +41,7 @@ def rng_for(seed: int, split: str, index: int, attempt: int = 0, salt: str = "sc
     return random.Random(int.from_bytes(digest[:8], "big"))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _pool(split: str) -> dict:
     return pool(split)
 

@@ -42,8 +42,8 @@ def markdown(ours: list, meta: dict, seed: int = 0) -> str:
     counts = "; ".join(f"{label.split('(')[1][:-1]} {r['n']} ({r['n_valid']} valid)"
                        for label, r in ours if label.startswith("oracle"))
     head = (f"Dataset: preset {meta.get('preset', '?')}, seed {meta.get('seed', '?')}, version "
-            f"{meta.get('version', '?')}; random baseline seed {seed}; instructions: {counts}. Rates in %, E = mean len(p)/len(gt) over "
-            "valid successes, — where undefined.")
+            f"{meta.get('version', '?')}; random baseline seed {seed}; instructions: {counts}. "
+            "Rates in %, E = mean len(p)/len(gt) over valid successes, — where undefined.")
     return head + "\n\n" + "\n".join(lines) + "\n"
 
 

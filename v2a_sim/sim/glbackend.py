@@ -36,8 +36,9 @@ def choose(want: str, loadable=None) -> tuple:
     loadable = loadable or _loadable
     for backend in [want] + [b for b in _LIBS if b != want]:
         if loadable(backend):
+            slower = " (slower)" if backend == "osmesa" else ""
             note = "" if backend == want else \
-                f"v2a: {want} is not available; falling back to MUJOCO_GL={backend}" + (" (slower)" if backend == "osmesa" else "")
+                f"v2a: {want} is not available; falling back to MUJOCO_GL={backend}{slower}"
             return backend, note
     from engine.errors import V2AError
     raise V2AError("off-screen rendering needs EGL or OSMesa (libEGL / libOSMesa not found); "

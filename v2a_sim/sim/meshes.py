@@ -13,7 +13,7 @@ Nothing is written to disk: vertex arrays go to MuJoCo in memory.
 from __future__ import annotations
 
 import os
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
 from typing import NamedTuple
 
@@ -69,7 +69,7 @@ def _hull_key(p: Path) -> int:
     return int(p.stem.rsplit("_", 1)[-1])
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_pack(instance: str, root: str) -> MeshSet | None:
     """The pack's visual mesh and convex hulls of one instance (unscaled), or None."""
     d = Path(root) / "meshes" / instance
@@ -85,7 +85,9 @@ def load_pack(instance: str, root: str) -> MeshSet | None:
 def _scaled(ms: MeshSet, s: float) -> MeshSet:
     """Scale a pack set and lift it so its lowest collision point is at z = 0."""
     lo = min(float(h.vert[:, 2].min()) for h in ms.hulls) * s
-    sc = lambda p: Part(p.vert * s - [0.0, 0.0, lo], p.face)  # noqa: E731
+
+    def sc(p):
+        return Part(p.vert * s - [0.0, 0.0, lo], p.face)
     return MeshSet(sc(ms.visual), tuple(sc(h) for h in ms.hulls), ms.source)
 
 

@@ -35,7 +35,8 @@ LID_FRACTION, RATTLE_FRACTION, BUTTON_KG = 0.10, 0.05, 0.005
 # passes above it).  The levers only meet the arm (contype 0, conaffinity 2), so they never push a
 # neighbour the footprint allows.
 TAB_T, TAB_W, TAB_H = 0.004, 0.024, 0.012
-LID_OPEN_RAD = 1.70  # the open lid's stop, 7 degrees past the vertical (at 1.85 a food box lid leaned 3.3 cm back over the part beside it)
+# The open lid's stop, 7 degrees past the vertical (at 1.85 a food box lid leaned 3.3 cm back over the part beside it).
+LID_OPEN_RAD = 1.70
 LID_DAMPING_S = 0.25  # hinge damping over the lid's weight torque (s): a lid falls at most ~4 rad/s
 LEVER_M, LEVER_RAD, LEVER_W = 0.05, math.pi / 6, 0.016
 LEVER_GAP_M, LEVER_GAP_LOW_M, LOW_LID_M = 0.046, 0.020, 0.065

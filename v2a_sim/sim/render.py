@@ -15,7 +15,7 @@ import numpy as np
 from . import glbackend
 
 glbackend.select()
-import mujoco  # noqa: E402
+import mujoco  # noqa: E402  (after the GL back-end is chosen: mujoco reads MUJOCO_GL on import)
 
 from .scene import SEG_BACKGROUND  # noqa: E402
 

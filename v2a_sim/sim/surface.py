@@ -52,7 +52,9 @@ def exposed_spot(hulls, bbox, spot, half: float = 0.012, step: float = 0.006):
     if not len(g):
         return spot
     hz = top_heights(hulls, g)
-    near = lambda c, r: np.linalg.norm(g - c, axis=1) <= r  # noqa: E731
+
+    def near(c, r):
+        return np.linalg.norm(g - c, axis=1) <= r
 
     def good(k):
         sq = (np.abs(g[:, 0] - g[k, 0]) <= half) & (np.abs(g[:, 1] - g[k, 1]) <= half)

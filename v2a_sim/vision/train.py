@@ -175,7 +175,8 @@ def train_attr(cfg: C.Config, train: data.Split, val: data.Split | None, progres
 
 
 def payload(cfg: C.Config, seg_net, attr_net, log: dict) -> dict:
-    return {"format": C.FORMAT, "config": C.as_dict(cfg), "vocab": {a: list(v) for a, v in labels.vocab().classes.items()},
+    vocab = {a: list(v) for a, v in labels.vocab().classes.items()}
+    return {"format": C.FORMAT, "config": C.as_dict(cfg), "vocab": vocab,
             "seg": seg_net.state_dict() if seg_net is not None else {},
             "attr": attr_net.state_dict() if attr_net is not None else {}, "log": log}
 
