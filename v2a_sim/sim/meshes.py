@@ -2,8 +2,9 @@
 
 The pack directory is the env var ``V2A_SHOP_VRB`` when set, else
 ``../shared/shop_vrb`` beside the checkout when present (an installed wheel has
-no checkout, so no default), else there is none and every object is procedural.  ``V2A_MESHES=procedural`` (or ``mode=
-"procedural"``) forces procedural meshes even when the pack is there.
+no checkout, so no default), else there is none and every object is
+procedural.  ``V2A_MESHES=procedural`` (or ``mode="procedural"``) forces
+procedural meshes even when the pack is there.
 
 Pack meshes are in metres with the origin at the bottom centre, z up, and are
 scaled by the object's ``scale_factor``; procedural meshes are built directly
@@ -88,6 +89,7 @@ def _scaled(ms: MeshSet, s: float) -> MeshSet:
 
     def sc(p):
         return Part(p.vert * s - [0.0, 0.0, lo], p.face)
+
     return MeshSet(sc(ms.visual), tuple(sc(h) for h in ms.hulls), ms.source)
 
 
