@@ -12,8 +12,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from v2a_sim.files import atomic_write  # noqa: E402  (after the checkout is on the path)
-from v2a_sim.reproduce import readme  # noqa: E402
+from v2a_sim.files import atomic_write  # after the checkout is on the path
+from v2a_sim.reproduce import readme
 
 
 def documents() -> list:

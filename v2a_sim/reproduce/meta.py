@@ -24,13 +24,14 @@ def catalogue_version() -> int:
 
 def code_digest(root: Path, folders) -> str:
     """Hash of the bytes of every source file under ``folders`` (relative to ``root``), by path."""
+    from engine.assets import assets_dir
     h = hashlib.sha256()
     for folder in folders:
-        base = root / folder
+        base = assets_dir() if folder == "assets" else root / folder  # an installed wheel: v2a_sim/assets
         files = sorted(p for p in base.rglob("*") if p.is_file() and p.suffix in SUFFIXES
                        and "__pycache__" not in p.parts) if base.is_dir() else []
         for f in files:
-            h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+            h.update(str(Path(folder) / f.relative_to(base)).encode() + b"\0" + f.read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 
