@@ -61,7 +61,7 @@ def test_physics_is_dm_control_over_the_live_twin():
     from v2a_sim.sim import arm
     env = V2ADmEnv(items=_items(), width=64, height=48, seed=0)
     with pytest.raises(RuntimeError):
-        env.physics  # noqa: B018  (no episode yet)
+        _ = env.physics  # no episode yet
     env.reset()
     data = env._env._ph.data
     before = data.sensordata.copy()
