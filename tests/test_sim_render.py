@@ -11,9 +11,9 @@ import pytest
 pytest.importorskip("mujoco")
 pytestmark = pytest.mark.render
 
-from v2a_sim.cli import main  # noqa: E402
-from v2a_sim.sim import sampler  # noqa: E402
-from v2a_sim.sim import scene as sc  # noqa: E402
+from v2a_sim.cli import main
+from v2a_sim.sim import sampler
+from v2a_sim.sim import scene as sc
 
 BG = {sc.SEG_ARM, sc.SEG_TABLE, sc.SEG_BACKGROUND}
 
@@ -57,7 +57,7 @@ def test_depth_is_finite_metres(frames):
     d = frames.depth
     assert d.shape == (320, 480) and d.dtype == np.float32 and np.isfinite(d).all()
     table = d[frames.seg == sc.SEG_TABLE]
-    assert 0.5 < table.min() and table.max() < 2.5  # camera is ~1.3 m from the table centre
+    assert table.min() > 0.5 and table.max() < 2.5  # camera is ~1.3 m from the table centre
     obj = d[frames.seg == 1]
     assert obj.mean() < np.median(d[frames.seg == sc.SEG_TABLE]) + 0.3
 
@@ -159,3 +159,15 @@ def test_render_split_workers_give_the_same_bytes(tmp_path, capsys):
         p.unlink()
     assert main(base) == 0
     assert {p.name: p.read_bytes() for p in img.iterdir()} == two and len(two) == 9
+
+
+def test_two_live_renderers_each_draw_their_own_twin():
+    """A Renderer draws into its own framebuffer even when another one was made after it."""
+    from v2a_sim.sim import render
+    a_twin, b_twin = sc.build(KITCHEN), sc.build({"objects": KITCHEN["objects"][:1]})
+    alone = render.render_twin(a_twin, 96, 64).rgb
+    with render.Renderer(a_twin, 96, 64) as ra, render.Renderer(b_twin, 96, 64) as rb:
+        b = rb.render(sc.home_data(b_twin), depth=False, seg=False).rgb
+        a = ra.render(sc.home_data(a_twin), depth=False, seg=False).rgb
+    np.testing.assert_array_equal(a, alone)
+    assert not np.array_equal(a, b)

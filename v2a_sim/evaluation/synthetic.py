@@ -10,7 +10,6 @@ blind-prior baseline's keyword rules; it is not the generator's templates.
 from __future__ import annotations
 
 import json
-import os
 import random
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from engine import catalogue as cat_mod
 from engine import planner, scene as scene_mod, tasks as tasks_mod
 from engine.tokens import DIRS
 from engine.world import World
+from v2a_sim.files import atomic_write
 
 PHRASES = {  # task -> text with {a}, {b}, {d}; also a template id base
     "pick_up": "pick up the {a}", "open": "open the {a}", "measure_weight": "measure the weight of the {a}",
@@ -26,7 +26,8 @@ PHRASES = {  # task -> text with {a}, {b}, {d}; also a template id base
     "fill": "fill the {a}", "turn_on": "turn on the {a}", "boil": "boil water in the {a}",
     "shatter": "shatter the {a}", "check_moving_parts": "check whether the {a} has moving parts",
     "check_other_side": "check the other side of the {a}",
-    "pick_up_move_dir": "pick up the {a} and move it {d}", "pick_up_move_over": "pick up the {a} and hold it over the {b}",
+    "pick_up_move_dir": "pick up the {a} and move it {d}",
+    "pick_up_move_over": "pick up the {a} and hold it over the {b}",
     "push_dir": "push the {a} {d}", "push_towards": "push the {a} towards the {b}",
     "stack": "stack the {a} on the {b}", "put_in": "put the {a} into the {b}", "hide_in": "hide the {a} in the {b}",
     "flip_shake_over": "flip and shake the {a} over the {b}", "rotate_put_in": "rotate the {a} and put it into the {b}",
@@ -100,6 +101,4 @@ def _jsonl(path: Path, rows) -> None:
 
 
 def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    atomic_write(path, text)

@@ -1,9 +1,10 @@
 """Where an object's meshes come from: the SHOP-VRB pack or procedural shapes.
 
 The pack directory is the env var ``V2A_SHOP_VRB`` when set, else
-``../shared/shop_vrb`` beside the repository when present, else there is none
-and every object is procedural.  ``V2A_MESHES=procedural`` (or ``mode=
-"procedural"``) forces procedural meshes even when the pack is there.
+``../shared/shop_vrb`` beside the checkout when present (an installed wheel has
+no checkout, so no default), else there is none and every object is
+procedural.  ``V2A_MESHES=procedural`` (or ``mode="procedural"``) forces
+procedural meshes even when the pack is there.
 
 Pack meshes are in metres with the origin at the bottom centre, z up, and are
 scaled by the object's ``scale_factor``; procedural meshes are built directly
@@ -13,15 +14,16 @@ Nothing is written to disk: vertex arrays go to MuJoCo in memory.
 from __future__ import annotations
 
 import os
-from functools import lru_cache
+from functools import cache, lru_cache
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
+from engine.assets import checkout
+
 from . import procedural
 
-REPO = Path(__file__).resolve().parents[2]
 MODES = ("auto", "pack", "procedural")
 
 
@@ -42,7 +44,10 @@ def pack_dir() -> Path | None:
     if env:
         p = Path(env).expanduser()
         return p if (p / "meshes").is_dir() else None
-    p = REPO.parent / "shared" / "shop_vrb"
+    root = checkout()
+    if root is None:
+        return None
+    p = root.parent / "shared" / "shop_vrb"
     return p if (p / "meshes").is_dir() else None
 
 
@@ -65,7 +70,7 @@ def _hull_key(p: Path) -> int:
     return int(p.stem.rsplit("_", 1)[-1])
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_pack(instance: str, root: str) -> MeshSet | None:
     """The pack's visual mesh and convex hulls of one instance (unscaled), or None."""
     d = Path(root) / "meshes" / instance
@@ -81,7 +86,10 @@ def load_pack(instance: str, root: str) -> MeshSet | None:
 def _scaled(ms: MeshSet, s: float) -> MeshSet:
     """Scale a pack set and lift it so its lowest collision point is at z = 0."""
     lo = min(float(h.vert[:, 2].min()) for h in ms.hulls) * s
-    sc = lambda p: Part(p.vert * s - [0.0, 0.0, lo], p.face)  # noqa: E731
+
+    def sc(p):
+        return Part(p.vert * s - [0.0, 0.0, lo], p.face)
+
     return MeshSet(sc(ms.visual), tuple(sc(h) for h in ms.hulls), ms.source)
 
 

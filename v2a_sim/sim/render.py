@@ -15,7 +15,7 @@ import numpy as np
 from . import glbackend
 
 glbackend.select()
-import mujoco  # noqa: E402
+import mujoco  # noqa: E402  (after the GL back-end is chosen: mujoco reads MUJOCO_GL on import)
 
 from .scene import SEG_BACKGROUND  # noqa: E402
 
@@ -110,6 +110,7 @@ class Renderer:
     def render(self, data, rgb: bool = True, depth: bool = True, seg: bool = True) -> Frames:
         """Update the scene from ``data`` and draw the requested images."""
         _gl_context()
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)  # this renderer's, not the last made
         mujoco.mjv_updateScene(self.model, data, self._opt, self._pert, self._cam,
                                mujoco.mjtCatBit.mjCAT_ALL, self._scn)
         out_rgb = out_depth = out_seg = None
@@ -148,22 +149,6 @@ class Renderer:
 FILES = ("rgb.png", "depth.npy", "seg.png")
 
 
-def _atomic_write(path, payload: bytes) -> None:
-    import os
-    import tempfile
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(payload)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _png(img) -> bytes:
     import cv2
     ok, buf = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, 3])
@@ -187,10 +172,12 @@ def output_paths(out_dir, prefix: str = "") -> dict:
 
 def write_frames(frames: Frames, out_dir, prefix: str = "") -> dict:
     """Write rgb.png, depth.npy (float32 metres) and seg.png (uint8 labels) atomically."""
+    from v2a_sim.files import atomic_write
     paths = output_paths(out_dir, prefix)
-    _atomic_write(paths["rgb"], _png(np.ascontiguousarray(frames.rgb[..., ::-1])))
-    _atomic_write(paths["depth"], _npy(frames.depth))
-    _atomic_write(paths["seg"], _png(frames.seg))
+    paths["rgb"].parent.mkdir(parents=True, exist_ok=True)  # out_dir is this function's output
+    atomic_write(paths["rgb"], _png(np.ascontiguousarray(frames.rgb[..., ::-1])))
+    atomic_write(paths["depth"], _npy(frames.depth))
+    atomic_write(paths["seg"], _png(frames.seg))
     return paths
 
 
