@@ -37,7 +37,7 @@ def main() -> None:
     a = ap.parse_args()
     from engine.errors import V2AError
     from v2a_sim.dataset.runner import cached
-    from v2a_sim.control.compare import markdown, report, sweep
+    from v2a_sim.control.verdict.compare import markdown, report, sweep
     try:
         a.data = a.data or cached()
         results, skipped = sweep(a.data, a.split, a.limit, a.corrupt, a.workers, progress=True, skip=a.skip)

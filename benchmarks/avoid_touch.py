@@ -46,8 +46,8 @@ def touched(pv) -> list:
 
 def run(scene_recs) -> list:
     from engine.world import World
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import physical
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import physical
     from tqdm import tqdm
     rows = []
     for rec in tqdm(scene_recs, desc="scenes", unit="scene", file=sys.stderr):
@@ -103,7 +103,7 @@ def main() -> None:
     a = ap.parse_args()
     from engine.errors import V2AError
     from v2a_sim.dataset.runner import cached
-    from v2a_sim.control.compare import load_split
+    from v2a_sim.control.verdict.compare import load_split
     try:
         if a.scenes < 1:
             raise V2AError(f"--scenes must be at least 1, not {a.scenes}")

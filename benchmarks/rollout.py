@@ -36,7 +36,7 @@ def bare(ph, log) -> float:
     replay follows the rollout's trajectory (``replay_max_dev`` checks it).
     Applying a model edit (and its ``mj_setConst``) is not timed: it is not ``mj_step``.
     """
-    from v2a_sim.control.physics import advance
+    from v2a_sim.control.twin.physics import advance
     ph.reset()
     m, d = ph.model, ph.data
     spent, pulled, prev, arm = np.zeros(2), False, ph.ctrl_prev, ph._arm_ctrl
@@ -65,8 +65,8 @@ def main() -> None:
     args = ap.parse_args()
     import control_cases as cc
     from engine import tasks
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import physical
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import physical
     names = [t for t in sorted(tasks.TASKS, key=lambda n: tasks.TASKS[n].id) if t not in cc.UNSUPPORTED]
     walls, sims, ratios, cpu_ratios, builds, ok, dev = [], [], [], [], [], 0, 0.0
     for name in names:

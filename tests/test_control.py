@@ -13,10 +13,10 @@ from control_cases import case, corruptions
 mujoco = pytest.importorskip("mujoco")
 
 from engine.primitives import PRIMITIVES  # noqa: E402
-from v2a_sim.control import ik as ik_mod  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.registry import CONTROLLERS  # noqa: E402
-from v2a_sim.control.rollout import physical, rollout  # noqa: E402
+from v2a_sim.control.twin import ik as ik_mod  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.primitives import CONTROLLERS  # noqa: E402
+from v2a_sim.control.verdict.rollout import physical, rollout  # noqa: E402
 
 QUICK = ("pick_up", "measure_weight", "push_dir", "fill")
 
@@ -86,8 +86,9 @@ def test_invalid_and_parse_errors_are_not_rolled_out(physics_by_task):
 
 def test_touching_a_neighbour_fails_the_move(physics_by_task):
     """Lowering onto a spot where another object stands is a touch, whatever the plan says."""
-    from v2a_sim.control.registry import CONTROLLERS as C
-    from v2a_sim.control.rig import PhysFail, Rig
+    from v2a_sim.control.primitives import CONTROLLERS as C
+    from v2a_sim.control.errors import PhysFail
+    from v2a_sim.control.motion.rig import Rig
     ph, (rec, tg, p, plan) = physics_by_task("push_dir")
     rig = Rig(ph)
     j = next(k for k in range(ph.n) if k != tg[0])
@@ -154,7 +155,7 @@ def test_cli_compare_on_a_tiny_split(tmp_path):
 
 
 def test_compare_skip_and_limit_pick_valid_instructions_in_order():
-    from v2a_sim.control.compare import jobs
+    from v2a_sim.control.verdict.compare import jobs
     insts = [{"id": f"t{k}", "scene_index": 0, "task": "pick_up", "targets": [0], "valid": k % 3 != 1,
               "gt_plan": ["move::0", "move::down", "grasp::hard", "move::up"] if k % 3 != 1 else ["INVALID"]}
              for k in range(9)]

@@ -26,8 +26,8 @@ mujoco = pytest.importorskip("mujoco")
 from engine import catalogue, checker  # noqa: E402
 from engine.scene import from_record  # noqa: E402
 from engine.world import World  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import physical  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import physical  # noqa: E402
 from v2a_sim.dataset.scenes import make_object  # noqa: E402
 
 CAT = catalogue.load()

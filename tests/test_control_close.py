@@ -16,7 +16,7 @@ pytest.importorskip("mujoco")
 from engine import planner  # noqa: E402
 from engine.scene import from_record  # noqa: E402
 from engine.world import World  # noqa: E402
-from v2a_sim.control.rollout import rollout  # noqa: E402
+from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
 
 POT = {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large",
        "material": "metal", "colour": "metallic", "3d_coords": [0.4124, -0.1732, 0.0],
@@ -62,8 +62,8 @@ def test_cavity_centre_is_over_the_floor(inst):
     mugs and pans have their handle at -x, the procedural ones at +x (with the procedural rule on pack
     mug2 the centre fell on the wall top, 7.2 cm up, and a wine glass put in met the rim and fell out)."""
     from test_control_grasp import scene
-    from v2a_sim.control import geometry as geo
-    from v2a_sim.control.physics import new
+    from v2a_sim.control.twin import geometry as geo
+    from v2a_sim.control.twin.physics import new
     for yaw in (0.0, 2.87):
         ph = new(scene((inst, 0.45, 0.0, yaw)))
         c, r, floor, rim = geo.cavity(ph, 0)

@@ -19,8 +19,8 @@ pytest.importorskip("mujoco")
 
 from engine import checker, tasks  # noqa: E402
 from engine.world import World  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import physical, rollout  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import physical, rollout  # noqa: E402
 
 ALL = sorted(tasks.TASKS, key=lambda n: tasks.TASKS[n].id)
 

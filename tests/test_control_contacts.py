@@ -12,9 +12,9 @@ import pytest
 pytest.importorskip("mujoco")
 
 from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control import ik as ik_mod  # noqa: E402
-from v2a_sim.control.physics import CUP_EXT_M, new  # noqa: E402
-from v2a_sim.control.rig import Rig  # noqa: E402
+from v2a_sim.control.twin import ik as ik_mod  # noqa: E402
+from v2a_sim.control.twin.physics import CUP_EXT_M, new  # noqa: E402
+from v2a_sim.control.motion.rig import Rig  # noqa: E402
 
 
 def _cup_over_board(ph, rig, z):
@@ -31,7 +31,7 @@ def _board_contacts(ph):
     d, out = ph.data, []
     for k in range(d.ncon):
         a, b = d.contact.geom[k]
-        if ph._arm_pair_l[a][b] == 0:
+        if ph.arm_pair_l[a][b] == 0:
             out.append((float(d.contact.dist[k]), float(d.contact.includemargin[k])))
     return out
 

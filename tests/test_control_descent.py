@@ -1,4 +1,4 @@
-"""The empty hand's descent next to a tall neighbour (moves.lower_at) and the measurements after it.
+"""The empty hand's descent next to a tall neighbour (lower.lower_at) and the measurements after it.
 
 A 15.6 cm knife lies 1.4 cm from a soda can (the val split's scene 4): over the knife's middle
 every yaw of the 5 cm wide hand meets the can, so the hand comes down over a spot farther along
@@ -15,11 +15,12 @@ import pytest
 pytest.importorskip("mujoco")
 
 from test_control_grasp import needs_pack, scene  # noqa: E402
-from v2a_sim.control import geometry as geo  # noqa: E402
-from v2a_sim.control import kinematics, moves  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rig import Rig  # noqa: E402
-from v2a_sim.control.rollout import rollout  # noqa: E402
+from v2a_sim.control.twin import geometry as geo  # noqa: E402
+from v2a_sim.control.twin import kinematics
+from v2a_sim.control.primitives import lower, travel  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.motion.rig import Rig  # noqa: E402
+from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
 
 KNIFE_BY_CAN = (("knife1", 0.404, -0.257, 2.902, "large"), ("soda_can", 0.444, -0.283, 0.4, "large"))
 
@@ -36,7 +37,7 @@ def test_ray_down_sees_the_part_under_the_hand():
     rec = _knife_by_can()
     ph = new(rec)
     rig = Rig(ph)
-    moves.move_to(rig, 0)
+    travel.move_to(rig, 0)
     c = ph.obj_pos(0)[:2]
     assert np.linalg.norm(ph.tcp_pos()[:2] - c) < 0.01
     k, z = geo.ray_down(ph, c)
@@ -62,9 +63,9 @@ def test_check_margin_leaves_the_model_as_it_was():
     rec = _knife_by_can()
     ph = new(rec)
     rig = Rig(ph)
-    moves.move_to(rig, 0)
+    travel.move_to(rig, 0)
     before = ph.model.geom_margin.copy()
-    from v2a_sim.control import ik as ik_mod
+    from v2a_sim.control.twin import ik as ik_mod
     p = ph.obj_pos(1) + [0.0, 0.0, 0.05]
     near = kinematics.path_hits(rig, [(p + [0.0, 0.0, 0.1], ik_mod.down_mat(0.0))], frozenset(), margin=0.02)
     assert np.array_equal(before, ph.model.geom_margin)
@@ -95,13 +96,13 @@ def test_spoon_beside_a_coffee_maker_is_lifted_from_near_its_end():
     the clearance, so the hand minds it): over the spoon's middle, and up to 0.3 of its length along it,
     the wrist (link 6, 8.8 cm off the flange axis towards the base, its underside about 17 cm over the
     tcp) met the coffee maker's top at every yaw; farther along the handle it passes beside it."""
-    from v2a_sim.control import descent
+    from v2a_sim.control.poses import descent
     rec = scene(*SPOON_BY_COFFEE_MAKER)
     ph = new(rec)
     assert geo.engine_gap(ph, 0, 1) > geo.clearance() and ph.height[1] > 0.2
     rig = Rig(ph)
-    moves.move_to(rig, 0)
-    moves.lower_at(rig, 0, frozenset())  # raises PhysFail('touched') if the arm meets the coffee maker
+    travel.move_to(rig, 0)
+    lower.lower_at(rig, 0, frozenset())  # raises PhysFail('touched') if the arm meets the coffee maker
     length = max(ph.scene.objects[0].bbox[:2])
     off = float(np.linalg.norm(np.asarray(rig.spot[1]) - ph.obj_pos(0)[:2]))
     assert descent.OFFSET_REACH * length < off <= descent.OFFSET_REACH_FAR * length + 1e-6
@@ -118,16 +119,16 @@ def test_suction_check_runs_the_cup_out():
     descent's check with the cup retracted passed over the fork's middle, and grasp::attach's cup, run out
     to the fork's top and overhanging its edge, met the board.  The check now runs the cup out as the
     grasp does: over the spot it picks the run-out cup keeps off the board, and the plan succeeds."""
-    from v2a_sim.control import descent
+    from v2a_sim.control.poses import descent
     rec = scene(*FORK_BY_BOARD)
     ph = new(rec)
     rig = Rig(ph)
-    moves.move_to(rig, 2)
-    moves.lower_at(rig, 2, frozenset({0, 1}))
-    from v2a_sim.control import ik as ik_mod
+    travel.move_to(rig, 2)
+    lower.lower_at(rig, 2, frozenset({0, 1}))
+    from v2a_sim.control.twin import ik as ik_mod
     p = ph.tcp_pos()
-    dont = descent._minded(rig, 2, frozenset({0, 1}))[0]
-    assert descent._cup_clear(rig, (p[0], p[1], p[2] - descent.CUP_DESCENT), ik_mod.down_mat(rig.yaw), dont,
+    dont = descent.minded(rig, 2, frozenset({0, 1}))[0]
+    assert descent.cup_clear(rig, (p[0], p[1], p[2] - descent.CUP_DESCENT), ik_mod.down_mat(rig.yaw), dont,
                               descent.CUP_OPENING, 0.0)
     out = rollout(new(rec), "pick_up", [2], {}, "move::2 avoid::0 avoid::1 move::down grasp::attach move::up")
     assert out["physical"]["success"], out["physical"]
@@ -142,21 +143,22 @@ def test_straddle_beside_a_kettle_lever_keeps_room_to_spare():
     was not applied: MuJoCo prunes pairs by body margins, 0 for the arm), and the one taken met the lever.
     The descent's check now raises the arm bodies' margins too, and a straddle asks every pointing-down and
     leaning pose for that room before any without it: the pose taken clears the kettle by ROOMY[-1]."""
-    from v2a_sim.control import descent, tilt
+    from v2a_sim.control.poses import descent
+    from v2a_sim.control.poses import tilt
     rec = scene(*GLASS_BY_KETTLE)
     ph = new(rec)
     assert geo.engine_gap(ph, 1, 0) > geo.clearance()
     rig = Rig(ph)
-    moves.move_to(rig, 1)
+    travel.move_to(rig, 1)
     top = ph.tcp_pos()[2]
     z, c = descent.grasp_height(ph, 1), ph.obj_pos(1)
     above = c[2] + ph.height[1] + 0.04
     hi = list(np.linspace(top, above, 2 + int((top - above) / 0.08))[:-1])
     path = [(c[0], c[1], h) for h in [*hi, *np.linspace(above, z, 4)]]
-    yaw, lean = descent._roomy_yaw(rig, 1, frozenset(), path, len(hi), True, 0.08, True, False)
+    yaw, lean = tilt.roomy_yaw(rig, 1, frozenset(), path, len(hi), True, 0.08, True, False)
     assert yaw is not None
     pts, n_high = tilt.dense(path, len(hi)) if lean else (path, len(hi))
-    assert descent._descent_clear(rig, 1, frozenset(), pts, n_high, yaw, 0.08, descent.ROOMY[-1], mat=tilt.mat(yaw, lean))
+    assert descent.descent_clear(rig, 1, frozenset(), pts, n_high, yaw, 0.08, descent.ROOMY[-1], mat=tilt.mat(yaw, lean))
     out = rollout(new(rec), "empty", [1], {}, "move::1 move::down grasp::hard move::up flip")
     assert out["physical"]["success"], out["physical"]
 
@@ -164,11 +166,11 @@ def test_straddle_beside_a_kettle_lever_keeps_room_to_spare():
 def test_descent_margin_counts_with_the_bodies_raised():
     """kinematics.path_hits(bodies=True) counts a near miss the geoms' margins alone do not (MuJoCo prunes the
     pair by the bodies' compiled margins, 0 for the arm), and leaves the model's margins as they were."""
-    from v2a_sim.control import ik as ik_mod
+    from v2a_sim.control.twin import ik as ik_mod
     rec = scene(*GLASS_BY_KETTLE)
     ph = new(rec)
     rig = Rig(ph)
-    moves.move_to(rig, 1)
+    travel.move_to(rig, 1)
     c, mat = ph.obj_pos(1) + [min(ph.scene.objects[1].bbox[:2]) / 2 - 0.006, 0.0, 0.0], ik_mod.down_mat(rig.yaw)
 
     def hits(z, **kw):  # the closed hand held still over the glass's rim, tcp at height z: what it touches but the kettle
@@ -187,7 +189,7 @@ def test_only_a_straddle_check_raises_the_body_margins(monkeypatch):
     """A finger straddle's descent check counts its margin (the bodies' margins raised); a hover's (before
     open, press_button, a push) keeps the geoms' alone, whose choices the lid, button and push controllers
     were built on (counted there, 9 plans of test 4501-5500 failed that had passed)."""
-    from v2a_sim.control import descent
+    from v2a_sim.control.poses import descent
     seen = []
     real = descent.path_hits
 
@@ -199,8 +201,8 @@ def test_only_a_straddle_check_raises_the_body_margins(monkeypatch):
     for j, straddled in ((0, False), (1, True)):  # the kettle: a hover (its lid); the glass: a straddle
         assert geo.straddles(ph, j) == straddled
         rig = Rig(ph)
-        moves.move_to(rig, j)
+        travel.move_to(rig, j)
         seen.clear()
-        descent.lower_at(rig, j, frozenset())
+        lower.lower_at(rig, j, frozenset())
         assert seen and set(seen) == {straddled}, (j, seen)
-        moves.rise(rig, rig.allowed())
+        travel.rise(rig, rig.allowed())

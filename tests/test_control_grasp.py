@@ -9,8 +9,8 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import rollout  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
 from v2a_sim.sim import meshes, objects, surface  # noqa: E402
 from v2a_sim.sim.sampler import variant_object  # noqa: E402
 
@@ -61,7 +61,7 @@ def test_turn_on_a_procedural_blender(key, yaw, monkeypatch):
     fingertip reaches the button beside the jar (centred, the jar stood 2.1 cm from the button and
     every press met it), and the cavity, liquid and rattle follow the jar."""
     monkeypatch.setenv("V2A_MESHES", "procedural")
-    from v2a_sim.control import geometry as geo
+    from v2a_sim.control.twin import geometry as geo
     rec = scene((key, 0.45, 0.0, yaw))
     ph = new(rec)
     o = ph.scene.objects[0]
@@ -88,7 +88,7 @@ def _plan(rec, task, targets, params=None):
     return r.plan
 
 
-def _run(rec, task, targets, params=None, plan=None):
+def run_plan(rec, task, targets, params=None, plan=None):
     plan = plan or _plan(rec, task, targets, params)
     r = rollout(rec, task, targets, params or {}, plan)
     assert r["symbolic"]["success"], r["symbolic"]
@@ -98,7 +98,7 @@ def _run(rec, task, targets, params=None, plan=None):
 def test_roughness_slide_follows_a_plate_and_reads_its_friction():
     """The slide is force-guided: on a plate's dish it keeps contact; the ratio is the material's mu."""
     rec = scene(("plate1", 0.5, 0.0, 0.0))
-    r = _run(rec, "measure_roughness", [0])
+    r = run_plan(rec, "measure_roughness", [0])
     assert r["physical"]["success"], r["physical"]
     got = [s["roughness"] for s in r["steps"] if "roughness" in s]
     assert got and abs(got[0] - new(rec).scene.objects[0].aff.roughness) < 0.05
@@ -107,7 +107,7 @@ def test_roughness_slide_follows_a_plate_and_reads_its_friction():
 def test_pushing_a_tall_glass_slides_it_upright():
     """A glass taller than the hand's clearance is pushed with the hand pitched, fingertips forward,
     so the hand body does not shove its upper part over."""
-    r = _run(scene(("glass2", 0.42, 0.1, 0.0)), "push_dir", [0], {"direction": "front"})
+    r = run_plan(scene(("glass2", 0.42, 0.1, 0.0)), "push_dir", [0], {"direction": "front"})
     assert r["physical"]["success"], r["physical"]
 
 
@@ -118,7 +118,7 @@ MODES = ["procedural"] + (["pack"] if meshes.pack_dir() is not None else [])
 def test_a_rim_held_bowl_is_stacked_centred_on_a_smaller_one(mode, monkeypatch):
     monkeypatch.setenv("V2A_MESHES", mode)
     rec = scene(("bowl2", 0.45, 0.15, 0.0, "large"), ("bowl2", 0.45, -0.15, 0.0, "small"))
-    r = _run(rec, "stack", [0, 1])
+    r = run_plan(rec, "stack", [0, 1])
     assert r["physical"]["success"], r["physical"]
 
 
@@ -129,14 +129,14 @@ def test_every_bowl_is_lifted_by_its_rim_unbroken(inst, mode, monkeypatch):
     bowl's curving inner wall and crushed it; shallower, the pack bowl1 slipped out."""
     monkeypatch.setenv("V2A_MESHES", mode)
     for x, y in ((0.45, 0.15), (0.4, 0.0)):
-        r = _run(scene((inst, x, y, 0.0, "large"), ("mug2", 0.45, -0.25, 0.0)), "pick_up", [0])
+        r = run_plan(scene((inst, x, y, 0.0, "large"), ("mug2", 0.45, -0.25, 0.0)), "pick_up", [0])
         assert r["physical"]["success"], (x, y, r["physical"])
 
 
 def test_a_mug_is_set_down_on_a_board_not_dropped():
     """The guarded descent finds the board by a force step, not by the reading's drift while moving."""
     rec = scene(("mug2", 0.35, -0.25, 0.5), ("chopping_board1", 0.4, 0.05, 0.0, "large"))
-    r = _run(rec, "stack", [0, 1])
+    r = run_plan(rec, "stack", [0, 1])
     assert r["physical"]["success"], r["physical"]
     assert ["shattered", 0] not in r["facts"]["events"]
 
@@ -144,12 +144,12 @@ def test_a_mug_is_set_down_on_a_board_not_dropped():
 def test_lowering_next_to_a_tall_appliance_keeps_the_wrist_off_it():
     """The approach yaw is checked kinematically, every link: the wrist clears a coffee maker."""
     rec = scene(("knife1", 0.599, 0.143, 0.0), ("coffee_maker1", 0.4015, 0.1996, 1.2))
-    r = _run(rec, "measure_weight", [0])
+    r = run_plan(rec, "measure_weight", [0])
     assert r["physical"]["success"], r["physical"]
 
 
 def test_tilted_push_is_deterministic():
-    from v2a_sim.control.rollout import physical
+    from v2a_sim.control.verdict.rollout import physical
     rec = scene(("glass2", 0.42, 0.1, 0.0), ("soda_can", 0.6, 0.2, 0.0))
     plan = _plan(rec, "push_dir", [0], {"direction": "front"})
     finals = []

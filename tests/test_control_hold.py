@@ -19,11 +19,11 @@ from engine.checker import parse_tokens  # noqa: E402
 from engine.scene import from_record  # noqa: E402
 from engine.world import World  # noqa: E402
 from test_control_grasp import needs_pack, scene  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.physics_setup import FINGER_CLOSE  # noqa: E402
-from v2a_sim.control.registry import CONTROLLERS  # noqa: E402
-from v2a_sim.control.rig import PhysFail  # noqa: E402
-from v2a_sim.control.rollout import execute, rollout  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.twin.setup import FINGER_CLOSE  # noqa: E402
+from v2a_sim.control.primitives import CONTROLLERS  # noqa: E402
+from v2a_sim.control.errors import PhysFail  # noqa: E402
+from v2a_sim.control.verdict.rollout import execute, rollout  # noqa: E402
 
 # (instance, variant seed): one per liftable category, fingers (soft, hard, rim) and suction
 HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can", 0), ("thermos1", 0),
@@ -141,14 +141,14 @@ def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
 
 
 def test_the_flip_duration_bounds_every_joints_peak_speed():
-    """``held._half_turn_s`` with the flip's ``by_travel`` sweep (``rig.sweep_path``, the sweep's own
+    """``held.half_turn_s`` with the flip's ``by_travel`` sweep (``rig.sweep_path``, the sweep's own
     interpolation) peaks at most FLIP_JOINT_SPEED on every joint of random paths where one segment
     carries most of a joint's travel; the same duration spent evenly on the segments (the old sweep)
     outruns it (joint 5 at 5-7 rad/s flung scissors off the cup, test-0001120)."""
     import numpy as np
 
-    from v2a_sim.control import held
-    from v2a_sim.control.ik import sweep_path
+    from v2a_sim.control.primitives import held
+    from v2a_sim.control.twin.ik import sweep_path
 
     class _Rig:
         grip = "attach"
@@ -158,7 +158,7 @@ def test_the_flip_duration_bounds_every_joints_peak_speed():
         steps = rng.uniform(0.0, 0.3, size=(6, 7))
         steps[rng.integers(6), rng.integers(7)] = rng.uniform(0.5, 1.5)  # one long segment
         qs = np.vstack([np.zeros(7), np.cumsum(steps, axis=0)])
-        dur, n = held._half_turn_s(_Rig, qs), 20000
+        dur, n = held.half_turn_s(_Rig, qs), 20000
         for by_travel in (True, False):
             peak = float(np.max(np.abs(np.diff(sweep_path(qs, n, by_travel)[:n + 1], axis=0)))) / (dur / n)
             if by_travel:
@@ -199,7 +199,7 @@ def test_a_flip_keeps_the_wrist_a_margin_off_a_tall_neighbour():
     """Test scene 577: glass2 flipped 25 cm from coffee_maker1's centre.  The first reachable pose
     passed the kinematic check with no margin, and the inverted wrist (link6), a little off its
     checked path, met the coffee maker's top (a strict ``touched`` before ``held.FLIP_MARGIN``)."""
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.verdict.rollout import rollout
     out = rollout(new(TEST_SCENE_577), "empty", [0], {}, "move::0 move::down grasp::soft move::up flip")
     assert out["physical"]["success"], out["physical"]
 
@@ -218,7 +218,7 @@ def test_a_carried_step_is_bounded_at_the_hands_point_and_reached_leaning():
     at the tcp, and out of the pointing-down hand's reach at travel height (a strict ``out_of_reach``,
     then ``unreachable``).  Read at the hand's commanded point and reached with the hand leaning,
     the step is done; a second step front leaves the workspace physically as symbolically."""
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.verdict.rollout import rollout
     plan = "move::1 move::down grasp::attach move::up move::front"
     out = rollout(new(TEST_SCENE_720), "pick_up_move_dir", [1], {"direction": "front"}, plan)
     assert out["physical"]["success"], out["physical"]

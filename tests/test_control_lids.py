@@ -16,9 +16,9 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from engine import catalogue  # noqa: E402
-from v2a_sim.control import lid_pose  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import physical  # noqa: E402
+from v2a_sim.control.poses import lid as lid_pose  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import physical  # noqa: E402
 from v2a_sim.dataset.scenes import make_object  # noqa: E402
 from v2a_sim.sim import meshes, objects  # noqa: E402
 

@@ -9,9 +9,9 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import _run, scene  # noqa: E402
+from test_control_grasp import run_plan, scene  # noqa: E402
 
-from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
 from v2a_sim.sim import meshes  # noqa: E402
 
 
@@ -28,7 +28,7 @@ def test_roughness_inside_an_open_container_reads_its_friction(inst, x, y, yaw):
     """A bowl's top is a thin rim: the closed fingertip goes down the centre to the floor (pack
     bowl1's is 2.5 mm above the table, under the old 4 cm probing limit), then slides there."""
     rec = scene((inst, x, y, yaw, "large"))
-    r = _run(rec, "measure_roughness", [0])
+    r = run_plan(rec, "measure_roughness", [0])
     assert r["physical"]["success"], r["physical"]
     got = [s["roughness"] for s in r["steps"] if "roughness" in s]
     assert got and 0.0 <= got[0] < 2.0
@@ -53,7 +53,7 @@ def test_stiffness_reads_the_stiffer_material_higher(inst, soft, hard):
     higher (a two-sample slope read noise of either sign, -9e4 to 8e3 N/mm)."""
     got = []
     for material in (soft, hard):
-        r = _run(_material_scene(inst, material), "measure_stiffness", [0])
+        r = run_plan(_material_scene(inst, material), "measure_stiffness", [0])
         assert r["physical"]["success"], r["physical"]
         got.append(next(s["stiffness"] for s in r["steps"] if "stiffness" in s))
     assert 0 < got[0] < got[1], got
@@ -74,7 +74,7 @@ def test_weight_is_read_over_every_physics_step():
     that samples the steps leaves the motion as it was: the same seed gives the same state."""
     import numpy as np
 
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.verdict.rollout import rollout
     plan = "move::3 move::down grasp::soft move::up measure::weight"
     out = rollout(new(TEST_SCENE_371), "measure_weight", [3], {}, plan)
     assert out["physical"]["success"], out["physical"]

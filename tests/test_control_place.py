@@ -19,9 +19,9 @@ from engine import planner  # noqa: E402
 from engine.scene import from_record  # noqa: E402
 from engine.world import World  # noqa: E402
 from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control import facts  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import rollout  # noqa: E402
+from v2a_sim.control.verdict import facts  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
 
 
 def _scene(*placed, want=None):
@@ -93,7 +93,7 @@ def test_facts_inside_needs_the_part_within_the_cavity():
     """facts.inside is not loosened: a part beside the container is not inside it."""
     rec = scene(("glass2", 0.40, 0.10, 0.0), ("glass3", 0.40, 0.20, 0.0))
     ph = new(rec)
-    from v2a_sim.control.rig import Rig
+    from v2a_sim.control.motion.rig import Rig
     rig = Rig(ph, None)
     rig.tick(10, watch=False)
     assert not facts.inside(rig, 1, 0)
@@ -106,7 +106,7 @@ def test_a_held_descent_stops_without_pressing_the_support():
     two 1 cm steps lower pressed about 250 N on the rim and slid the hand 2 cm aside)."""
     import numpy as np
     from engine.checker import parse_tokens
-    from v2a_sim.control.rollout import execute
+    from v2a_sim.control.verdict.rollout import execute
     rec = _scene(("glass3", 0.40, -0.12, 0.0, "small"), ("glass2", 0.34, 0.10, 0.0),
                  want=[(0, "plastic", "small")])
     toks = ["move::0", "move::down", "grasp::hard", "move::up", "move::1", "move::down"]

@@ -10,9 +10,9 @@ import pytest
 pytest.importorskip("mujoco")
 
 from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control import appliances  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import rollout  # noqa: E402
+from v2a_sim.control.primitives import appliances  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
 
 BY_THE_BASE = [("coffee_maker1", 0.4695, -0.1691, 3.3572, "large"), ("blender1", 0.4419, -0.1299, 5.1352, "large")]
 
@@ -21,13 +21,13 @@ BY_THE_BASE = [("coffee_maker1", 0.4695, -0.1691, 3.3572, "large"), ("blender1",
 @pytest.mark.parametrize("placed", BY_THE_BASE, ids=lambda p: p[0])
 def test_press_beside_the_base_turns_the_appliance_on(placed, monkeypatch):
     taken = []
-    pick = appliances._press_yaw
+    pick = appliances.press_yaw
 
     def spy(rig, yaw, way):
         taken.append(pick(rig, yaw, way))
         assert all(rig.reaches(p, appliances.ik_mod.down_mat(taken[-1])) for p in way)
         return taken[-1]
-    monkeypatch.setattr(appliances, "_press_yaw", spy)
+    monkeypatch.setattr(appliances, "press_yaw", spy)
     out = rollout(new(scene(placed)), "turn_on", [0], {}, "move::0 move::down press_button")
     assert out["physical"]["success"], out["physical"]
     assert out["symbolic"]["success"] and len(taken) == 1
@@ -47,9 +47,9 @@ def test_press_yaw_takes_the_other_way_round_only_where_the_nearer_is_out_of_rea
             return any(np.allclose(mat, down(y)) for y in self.ok)
     r, way = R(), [(0.4, 0.0, 0.2), (0.45, -0.1, 0.2)]
     r.ok = (1.5, 1.5 - math.pi)
-    assert appliances._press_yaw(r, 1.5, way) == 1.5
+    assert appliances.press_yaw(r, 1.5, way) == 1.5
     r.ok = (1.5 - math.pi,)
-    assert appliances._press_yaw(r, 1.5, way) == 1.5 - math.pi
-    assert appliances._press_yaw(r, 1.5 + math.pi, way) == 1.5 - math.pi  # the same two yaws
+    assert appliances.press_yaw(r, 1.5, way) == 1.5 - math.pi
+    assert appliances.press_yaw(r, 1.5 + math.pi, way) == 1.5 - math.pi  # the same two yaws
     r.ok = ()
-    assert appliances._press_yaw(r, 1.5, way) == 1.5  # neither: the nearer, whose failure is reported
+    assert appliances.press_yaw(r, 1.5, way) == 1.5  # neither: the nearer, whose failure is reported

@@ -43,34 +43,34 @@ def test_off_centre_strokes_start_behind_the_outline_there():
     stroke off the centre line starts PUSH_GAP behind the outline at its own offset: at the
     centre line's depth the pads came down on a turned baking tray's corner. Square to the knife's
     length ``trailing`` is half its width and never less than the ray on the line."""
-    from v2a_sim.control import geometry as geo
-    from v2a_sim.control import push_pose
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.tipping import trailing
+    from v2a_sim.control.twin import geometry as geo
+    from v2a_sim.control.poses import push_pose
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.poses.tipping import trailing
     ph = new(_one("knife1", math.radians(16)))
     c = ph.obj_pos(0)[:2]
     ex, ey = ph.scene.objects[0].bbox[:2]
     long_half, half_w = max(ex, ey) / 2, min(ex, ey) / 2
     for u in (np.array([0.0, -1.0]), np.array([0.0, 1.0])):  # along its length (local y)
-        ray = geo._radius_towards(ph, 0, c - u)
+        ray = geo.radius_towards(ph, 0, c - u)
         t = trailing(ph, 0, c, u)
         assert ray < 0.6 * long_half and t > 0.85 * long_half * math.cos(math.radians(16)), (ray, t)
         start = c - u * (ray + push_pose.PUSH_GAP)
         n = np.array([-u[1], u[0]])
         for o in (0.02, -0.02):
-            s = start + n * o - u * push_pose._deeper(ph, 0, c, start, u, o)
+            s = start + n * o - u * push_pose.deeper_start(ph, 0, c, start, u, o)
             assert float((c - s) @ u) >= trailing(ph, 0, c, u, o) + push_pose.PUSH_GAP - 1e-9
     ph = new(_one("knife1", 0.0))
     c = ph.obj_pos(0)[:2]
     for u in (np.array([1.0, 0.0]), np.array([-1.0, 0.0])):
         assert trailing(ph, 0, c, u) == pytest.approx(half_w, abs=0.004)
-        assert trailing(ph, 0, c, u) >= geo._radius_towards(ph, 0, c - u) - 1e-9
+        assert trailing(ph, 0, c, u) >= geo.radius_towards(ph, 0, c - u) - 1e-9
 
 
 @pytest.mark.slow
 def test_a_chained_push_after_a_pitched_one_keeps_the_can_upright():
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import rollout
     ph = new({"objects": [dict(CAN), dict(PLATE)]})
     out = rollout(ph, "push_dir", [0], {"direction": "left"}, ["move::0", "move::down", "move::front", "move::left"])
     steps = out["steps"][2:]
@@ -81,7 +81,7 @@ def test_a_chained_push_after_a_pitched_one_keeps_the_can_upright():
 
 def test_flat_parts_are_the_ones_backed_off_from():
     """A fork or a tray leaning on the fingers drops back flat when they leave; a mug would fall over."""
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.tipping import flat
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.poses.tipping import flat
     assert flat(new(_one("fork1", 0.0)), 0) and flat(new(_one("baking_tray1", 0.0)), 0)
     assert not flat(new(_one("mug2", 0.0)), 0) and not flat(new(_one("soda_can", 0.0)), 0)

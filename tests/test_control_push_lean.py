@@ -1,5 +1,5 @@
 """A push whose hand leans sideways (v2a_sim/control/push_way.py: side_leans, leaning_rise), and a stroke
-that ends where the check says its next pose would touch (push._steer_pose).
+that ends where the check says its next pose would touch (push.steer_pose).
 
 A glass pushed behind (towards the arm's base) with a thermos 5.6 cm beside the push line at the
 end of the stroke: the thermos's lid levers stand out 2 cm either side of its 4.4 cm body, 15 cm up,
@@ -44,11 +44,12 @@ PLAN = "move::3 avoid::1 move::down avoid::0 avoid::1 move::behind"
 @pack_meshes
 @pytest.mark.slow
 def test_push_leaning_sideways_past_a_thermos_lever(monkeypatch):
-    from v2a_sim.control import push, push_lift
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.primitives import push
+    from v2a_sim.control.primitives import push_lift
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import rollout
     poses, tilts = [], []
-    search, lean_rise = push._push_pose, push_lift.leaning_rise
+    search, lean_rise = push.find_push_pose, push_lift.leaning_rise
 
     def spy(rig, *a):
         poses.append(search(rig, *a))
@@ -57,7 +58,7 @@ def test_push_leaning_sideways_past_a_thermos_lever(monkeypatch):
     def spy_rise(rig, *a):
         tilts.append(rig.tilt)
         return lean_rise(rig, *a)
-    monkeypatch.setattr(push, "_push_pose", spy)
+    monkeypatch.setattr(push, "find_push_pose", spy)
     monkeypatch.setattr(push_lift, "leaning_rise", spy_rise)
     ph = new(SCENE)
     out = rollout(ph, "push_dir", [3], {"direction": "behind"}, PLAN + " move::up")
@@ -72,7 +73,8 @@ def test_push_leaning_sideways_past_a_thermos_lever(monkeypatch):
 
 
 def test_side_leans_keep_the_pads_off_the_table_and_the_contact_low():
-    from v2a_sim.control import push_way, tipping
+    from v2a_sim.control.poses import push_way
+    from v2a_sim.control.poses import tipping
     ph = SimpleNamespace(height=[0.056])
     u = np.array([-1.0, 0.0])
     leans = push_way.side_leans(SimpleNamespace(height=[0.044]), 0, u, 0.024, 1.0)
@@ -90,7 +92,7 @@ def test_side_leans_keep_the_pads_off_the_table_and_the_contact_low():
 
 
 def test_along_yaws_are_the_fingers_along_the_push():
-    from v2a_sim.control import push_way
+    from v2a_sim.control.poses import push_way
     u = np.array([0.0, 1.0])
     yaws = [0.0, math.pi / 2, math.pi / 4, -math.pi / 2, math.pi / 2 + math.radians(15), 3 * math.pi / 2]
     assert push_way.along_yaws(yaws, u) == [math.pi / 2, -math.pi / 2, 3 * math.pi / 2]
@@ -111,17 +113,18 @@ def test_the_stroke_ends_before_a_pose_the_check_says_touches(monkeypatch):
     """A knife pushed end-on towards a coffee maker turns broadside and the stroke runs past the pose
     search's 15 cm; where not even the checked push line is clear (link 7 would meet the coffee maker
     20 cm up) the stroke ends, judged by how far the knife went (dev sample, test scene 452)."""
-    from v2a_sim.control import push, push_lift
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import rollout
-    steer, got = push._steer_pose, []
+    from v2a_sim.control.poses import push_way
+    from v2a_sim.control.primitives import push
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import rollout
+    steer, got = push.steer_pose, []
 
     def spy(rig, *a):
         got.append(steer(rig, *a))
         p, mat = got[-1]
-        assert p is None or push._first_hit(rig, [(p, mat, a[-1])]) == 1  # every pose the stroke takes is clear
+        assert p is None or push_way.first_hit(rig, [(p, mat, a[-1])]) == 1  # every pose the stroke takes is clear
         return got[-1]
-    monkeypatch.setattr(push, "_steer_pose", spy)
+    monkeypatch.setattr(push, "steer_pose", spy)
     ph = new(KNIFE_SCENE)
     out = rollout(ph, "push_towards", [1, 0], {}, "move::1 move::down avoid::0 move::left")
     assert got and got[-1][0] is None  # the stroke ended on the check, not on the knife's travel

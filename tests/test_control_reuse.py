@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from v2a_sim.control import vacuum
-from v2a_sim.control.physics import new
-from v2a_sim.control.rollout import rollout
+from v2a_sim.control.twin import vacuum
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import rollout
 from v2a_sim.sim import meshes
 
 CASE = json.loads((Path(__file__).parent / "data" / "reuse_scene.json").read_text())

@@ -17,10 +17,11 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from engine import catalogue  # noqa: E402
-from v2a_sim.control import held_rise, lid_pose  # noqa: E402
-from v2a_sim.control.moves import CONTROLLERS  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import physical  # noqa: E402
+from v2a_sim.control.poses import held_rise
+from v2a_sim.control.poses import lid as lid_pose  # noqa: E402
+from v2a_sim.control.primitives import CONTROLLERS  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import physical  # noqa: E402
 from v2a_sim.dataset.scenes import make_object  # noqa: E402
 
 CAT = catalogue.load()
@@ -75,9 +76,9 @@ def test_the_check_sees_the_lid_in_the_straight_rise():
     p = ph.tcp_pos()
     top = np.array([p[0], p[1], rig.travel_z()])
     assert held_rise.standing_lids(ph, 0) == [1]
-    assert held_rise._hits(rig, p, top, rig.allowed())  # the bowl's rim meets the tab
+    assert held_rise.rise_hits(rig, p, top, rig.allowed())  # the bowl's rim meets the tab
     q = held_rise.rise_top(rig, p, top[2], rig.allowed())
-    assert np.linalg.norm(q[:2] - p[:2]) > 0.015 and not held_rise._hits(rig, p, q, rig.allowed())
+    assert np.linalg.norm(q[:2] - p[:2]) > 0.015 and not held_rise.rise_hits(rig, p, q, rig.allowed())
 
 
 def test_hide_in_beside_the_open_box_is_done():

@@ -15,9 +15,9 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from v2a_sim.control import tilt  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import physical  # noqa: E402
+from v2a_sim.control.poses import tilt  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
+from v2a_sim.control.verdict.rollout import physical  # noqa: E402
 from v2a_sim.sim import meshes  # noqa: E402
 
 SCENES = json.load(open(os.path.join(os.path.dirname(__file__), "data", "tilt_scenes.json")))
@@ -51,7 +51,7 @@ def test_leaning_grasp_beside_an_open_lid(name):
 
 def test_knots_level_the_hand():
     import numpy as np
-    poses = tilt._knots([((0.5, 0.0, 0.05), 0.3, 0.4), ((0.5, 0.0, 0.15), 0.3, 0.4), ((0.5, 0.0, 0.30), 0.3, 0.0)])
+    poses = tilt.knot_poses([((0.5, 0.0, 0.05), 0.3, 0.4), ((0.5, 0.0, 0.15), 0.3, 0.4), ((0.5, 0.0, 0.30), 0.3, 0.0)])
     assert np.allclose(poses[-1][1], tilt.mat(0.3, 0.0)) and np.allclose(poses[0][1], tilt.mat(0.3, 0.4))
     assert np.allclose(poses[-1][0], (0.5, 0.0, 0.30))
 
@@ -63,10 +63,10 @@ def test_leaning_descent_follows_its_checked_waypoints(monkeypatch):
     steps swung the wrist 0.7 rad between IK waypoints the check never saw, and the pads met a kettle's
     lever the checked poses cleared by 1.7 cm)."""
     import numpy as np
-    from v2a_sim.control import descent, rig as rig_mod
+    from v2a_sim.control.motion import rig as rig_mod
     task, targets, plan, k = CASES["kettle1-glass4"]
     checked, gone = [], []
-    clear, go = descent._descent_clear, rig_mod.Rig.go
+    clear, go = tilt.descent_clear, rig_mod.Rig.go
 
     def spy_clear(rig, j, avoid, path, n_high, yaw, *a, mat=None, **kw):
         ok = clear(rig, j, avoid, path, n_high, yaw, *a, mat=mat, **kw)
@@ -78,7 +78,7 @@ def test_leaning_descent_follows_its_checked_waypoints(monkeypatch):
         gone.append(np.asarray(pos, float))
         return go(self, pos, *a, **kw)
     ph = new(SCENES["kettle1-glass4"])
-    monkeypatch.setattr(descent, "_descent_clear", spy_clear)
+    monkeypatch.setattr(tilt, "descent_clear", spy_clear)  # the leaning checks
     monkeypatch.setattr(rig_mod.Rig, "go", spy_go)
     v, steps, _ = physical(ph, " ".join(plan.split()[:k + 1]), task, targets, {})
     assert v.error is None and abs(steps[k].get("tilt", 0.0)) > 0, steps[k]

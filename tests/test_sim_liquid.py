@@ -8,8 +8,8 @@ pytest.importorskip("mujoco")
 
 from test_control_grasp import scene  # noqa: E402
 
-from v2a_sim.control import geometry as geo  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
+from v2a_sim.control.twin import geometry as geo  # noqa: E402
+from v2a_sim.control.twin.physics import new  # noqa: E402
 from v2a_sim.sim import meshes  # noqa: E402
 
 SOURCES = ["procedural"] + (["pack"] if meshes.pack_dir() is not None else [])

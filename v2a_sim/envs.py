@@ -59,9 +59,9 @@ class V2AEnv(gym.Env):
 
     def step(self, action):
         from engine.errors import ParseError
-        from v2a_sim.control import facts
-        from v2a_sim.control.registry import CONTROLLERS
-        from v2a_sim.control.rig import PhysFail
+        from v2a_sim.control.verdict import facts
+        from v2a_sim.control.primitives import CONTROLLERS
+        from v2a_sim.control.errors import PhysFail
         token = self.tokens[int(action)]
         self._steps += 1
         sym, phys = self._sym_step(token), {"ok": True, "error": None, "message": ""}
@@ -95,8 +95,8 @@ class V2AEnv(gym.Env):
     # ------------------------------------------------------------ internals
     def _setup(self, k, scene, q) -> None:
         from engine.world import World
-        from v2a_sim.control.physics import new
-        from v2a_sim.control.rig import Rig
+        from v2a_sim.control.twin.physics import new
+        from v2a_sim.control.motion.rig import Rig
         if k not in self._cache:
             self._cache.clear()
             ph = new(scene)
@@ -144,7 +144,7 @@ class V2AEnv(gym.Env):
 
 
 def _load(data, split: str, limit) -> list:
-    from v2a_sim.control.compare import load_split
+    from v2a_sim.control.verdict.compare import load_split
     scenes, insts = load_split(data, split)
     out = [(scenes[q["scene_index"]], q) for q in insts if q.get("valid") and q.get("gt_plan") != ["INVALID"]]
     return out[:limit] if limit else out

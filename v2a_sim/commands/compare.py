@@ -43,10 +43,10 @@ def _write(path, text: str) -> None:
 def _videos(rep, data, split, out_dir, most: int) -> list:
     from pathlib import Path
 
-    from v2a_sim.control.compare import load_split
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import rollout
-    from v2a_sim.control.video import Recorder, write
+    from v2a_sim.control.verdict.compare import load_split
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import rollout
+    from v2a_sim.control.verdict.video import Recorder, write
     scenes, _ = load_split(data, split)
     paths = []
     for d in rep["disagreements"][:most]:
@@ -64,7 +64,7 @@ def _videos(rep, data, split, out_dir, most: int) -> list:
 def run(args) -> int:
     import json
 
-    from v2a_sim.control.compare import markdown, report, sweep
+    from v2a_sim.control.verdict.compare import markdown, report, sweep
     _check(args)
     results, skipped = sweep(args.data, args.split, args.limit, args.corrupt, args.workers, not args.quiet,
                              skip=args.skip)

@@ -25,8 +25,8 @@ def _size(text: str) -> tuple:
 
 def run(args) -> int:
     from engine import tasks
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import rollout
     from v2a_sim.sim.scene import load_scene
     scene = load_scene(args.scene)
     t = tasks.get(args.task)
@@ -34,11 +34,11 @@ def run(args) -> int:
     ph = new(scene, args.meshes)
     rec = None
     if args.video:
-        from v2a_sim.control.video import Recorder
+        from v2a_sim.control.verdict.video import Recorder
         rec = Recorder(ph.twin, *_size(args.size))
     out = rollout(ph, t.name, tg, pr, args.plan, recorder=rec)
     if rec is not None:
-        from v2a_sim.control.video import write
+        from v2a_sim.control.verdict.video import write
         out["video"] = {"path": args.video, "frames": len(rec.frames), "writer": write(rec.frames, args.video)}
         rec.close()
     emit(out)
