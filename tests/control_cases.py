@@ -8,7 +8,7 @@ corrupted variants of a plan (one token deleted, or two neighbours swapped).
 from __future__ import annotations
 
 import random
-from functools import lru_cache
+from functools import cache
 
 from engine import checker, planner, tasks
 from engine.scene import from_record
@@ -39,7 +39,7 @@ def _targets(t, n):
     return [(i, j) for i in range(n) for j in range(n) if i != j]
 
 
-@lru_cache(maxsize=None)
+@cache
 def case(task: str, seed0: int | None = None) -> tuple:
     """(scene record, targets, params, plan) of a valid instance of ``task``."""
     t = tasks.get(task)

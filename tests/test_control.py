@@ -12,11 +12,11 @@ from control_cases import case, corruptions
 
 mujoco = pytest.importorskip("mujoco")
 
-from engine.primitives import PRIMITIVES  # noqa: E402
-from v2a_sim.control.twin import ik as ik_mod  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.primitives import CONTROLLERS  # noqa: E402
-from v2a_sim.control.verdict.rollout import physical, rollout  # noqa: E402
+from engine.primitives import PRIMITIVES
+from v2a_sim.control.twin import ik as ik_mod
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.primitives import CONTROLLERS
+from v2a_sim.control.verdict.rollout import physical, rollout
 
 QUICK = ("pick_up", "measure_weight", "push_dir", "fill")
 
@@ -86,7 +86,6 @@ def test_invalid_and_parse_errors_are_not_rolled_out(physics_by_task):
 
 def test_touching_a_neighbour_fails_the_move(physics_by_task):
     """Lowering onto a spot where another object stands is a touch, whatever the plan says."""
-    from v2a_sim.control.primitives import CONTROLLERS as C
     from v2a_sim.control.errors import PhysFail
     from v2a_sim.control.motion.rig import Rig
     ph, (rec, tg, p, plan) = physics_by_task("push_dir")

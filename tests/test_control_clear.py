@@ -23,12 +23,12 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from engine import catalogue, checker  # noqa: E402
-from engine.scene import from_record  # noqa: E402
-from engine.world import World  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import physical  # noqa: E402
-from v2a_sim.dataset.scenes import make_object  # noqa: E402
+from engine import catalogue, checker
+from engine.scene import from_record
+from engine.world import World
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import physical
+from v2a_sim.dataset.scenes import make_object
 
 CAT = catalogue.load()
 TARGETS = ["mug1", "mug2", "soda_can", "thermos1", "glass2", "wine_glass1"]

@@ -13,10 +13,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from engine import planner  # noqa: E402
-from engine.scene import from_record  # noqa: E402
-from engine.world import World  # noqa: E402
-from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
+from engine import planner
+from engine.scene import from_record
+from engine.world import World
+from v2a_sim.control.verdict.rollout import rollout
 
 POT = {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large",
        "material": "metal", "colour": "metallic", "3d_coords": [0.4124, -0.1732, 0.0],

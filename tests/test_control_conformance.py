@@ -17,10 +17,10 @@ from control_cases import UNSUPPORTED, case, corruptions
 
 pytest.importorskip("mujoco")
 
-from engine import checker, tasks  # noqa: E402
-from engine.world import World  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import physical, rollout  # noqa: E402
+from engine import checker, tasks
+from engine.world import World
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import physical, rollout
 
 ALL = sorted(tasks.TASKS, key=lambda n: tasks.TASKS[n].id)
 

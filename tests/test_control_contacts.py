@@ -11,10 +11,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control.twin import ik as ik_mod  # noqa: E402
-from v2a_sim.control.twin.physics import CUP_EXT_M, new  # noqa: E402
-from v2a_sim.control.motion.rig import Rig  # noqa: E402
+from test_control_grasp import scene
+from v2a_sim.control.twin import ik as ik_mod
+from v2a_sim.control.twin.physics import CUP_EXT_M, new
+from v2a_sim.control.motion.rig import Rig
 
 
 def _cup_over_board(ph, rig, z):

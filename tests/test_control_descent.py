@@ -7,20 +7,19 @@ instead of moving back over the middle.  Outcomes are read from the simulated st
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import needs_pack, scene  # noqa: E402
-from v2a_sim.control.twin import geometry as geo  # noqa: E402
+from test_control_grasp import needs_pack, scene
+from v2a_sim.control.twin import geometry as geo
 from v2a_sim.control.twin import kinematics
-from v2a_sim.control.primitives import lower, travel  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.motion.rig import Rig  # noqa: E402
-from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
+from v2a_sim.control.primitives import lower, travel
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.motion.rig import Rig
+from v2a_sim.control.verdict.rollout import rollout
 
 KNIFE_BY_CAN = (("knife1", 0.404, -0.257, 2.902, "large"), ("soda_can", 0.444, -0.283, 0.4, "large"))
 
@@ -173,7 +172,8 @@ def test_descent_margin_counts_with_the_bodies_raised():
     travel.move_to(rig, 1)
     c, mat = ph.obj_pos(1) + [min(ph.scene.objects[1].bbox[:2]) / 2 - 0.006, 0.0, 0.0], ik_mod.down_mat(rig.yaw)
 
-    def hits(z, **kw):  # the closed hand held still over the glass's rim, tcp at height z: what it touches but the kettle
+    # the closed hand held still over the glass's rim, tcp at height z: what it touches but the kettle
+    def hits(z, **kw):
         r = rig.ik.solve([c[0], c[1], z], mat, rig.q)
         return kinematics.path_hits(rig, [([c[0], c[1], z], mat)], frozenset({0}), fingers=0.0, q0=r.q, **kw)
 

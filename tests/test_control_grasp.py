@@ -9,10 +9,10 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
-from v2a_sim.sim import meshes, objects, surface  # noqa: E402
-from v2a_sim.sim.sampler import variant_object  # noqa: E402
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import rollout
+from v2a_sim.sim import meshes, objects, surface
+from v2a_sim.sim.sampler import variant_object
 
 SCALE = {"large": 0.6, "small": 0.45}
 needs_pack = pytest.mark.skipif(meshes.pack_dir() is None or meshes.mode() == "procedural",

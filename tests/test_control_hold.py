@@ -14,16 +14,16 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from engine import planner  # noqa: E402
-from engine.checker import parse_tokens  # noqa: E402
-from engine.scene import from_record  # noqa: E402
-from engine.world import World  # noqa: E402
-from test_control_grasp import needs_pack, scene  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.twin.setup import FINGER_CLOSE  # noqa: E402
-from v2a_sim.control.primitives import CONTROLLERS  # noqa: E402
-from v2a_sim.control.errors import PhysFail  # noqa: E402
-from v2a_sim.control.verdict.rollout import execute, rollout  # noqa: E402
+from engine import planner
+from engine.checker import parse_tokens
+from engine.scene import from_record
+from engine.world import World
+from test_control_grasp import needs_pack, scene
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.twin.setup import FINGER_CLOSE
+from v2a_sim.control.primitives import CONTROLLERS
+from v2a_sim.control.errors import PhysFail
+from v2a_sim.control.verdict.rollout import execute, rollout
 
 # (instance, variant seed): one per liftable category, fingers (soft, hard, rim) and suction
 HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can", 0), ("thermos1", 0),
@@ -109,7 +109,7 @@ def test_a_small_plastic_glass_stays_between_the_pads_on_the_way():
     rec = scene(("glass3", 0.272, 0.2113, -2.55, "small"), ("chopping_board1", 0.5208, 0.2239, 0.19, "small"))
     rec["objects"][0]["material"] = "plastic"
     ph = new(rec)
-    toks = "move::0 move::down grasp::hard move::up move::1".split()
+    toks = ["move::0", "move::down", "grasp::hard", "move::up", "move::1"]
     rig, steps, fail, _ = execute(ph, parse_tokens(toks, ph.n), toks)
     assert fail is None, steps[-1]
     assert rig.held_now(0)
@@ -133,7 +133,7 @@ def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
     before ``moves._turning_sweep``).  The hand turns half a turn on the way, in one sweep, and the
     glass arrives centred between the pads and is stacked on the plate."""
     ph = new(VAL_SCENE_168)
-    toks = "move::4 move::down grasp::hard move::up move::1 move::down release".split()
+    toks = ["move::4", "move::down", "grasp::hard", "move::up", "move::1", "move::down", "release"]
     out = rollout(ph, "stack", [4, 1], {}, toks)
     assert out["physical"]["success"], out["physical"]
     assert any("turned" in n for n in out["steps"][4]["notes"]), out["steps"][4]  # the turn was needed

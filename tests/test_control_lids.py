@@ -15,12 +15,12 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from engine import catalogue  # noqa: E402
-from v2a_sim.control.poses import lid as lid_pose  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import physical  # noqa: E402
-from v2a_sim.dataset.scenes import make_object  # noqa: E402
-from v2a_sim.sim import meshes, objects  # noqa: E402
+from engine import catalogue
+from v2a_sim.control.poses import lid as lid_pose
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import physical
+from v2a_sim.dataset.scenes import make_object
+from v2a_sim.sim import meshes, objects
 
 CAT = catalogue.load()
 LIDDED = [(k, v) for k, inst in CAT.instances.items() if CAT.categories[inst["category"]]["lid"]

@@ -9,10 +9,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import run_plan, scene  # noqa: E402
+from test_control_grasp import run_plan, scene
 
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.sim import meshes  # noqa: E402
+from v2a_sim.control.twin.physics import new
+from v2a_sim.sim import meshes
 
 
 

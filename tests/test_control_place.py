@@ -15,13 +15,13 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from engine import planner  # noqa: E402
-from engine.scene import from_record  # noqa: E402
-from engine.world import World  # noqa: E402
-from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control.verdict import facts  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
+from engine import planner
+from engine.scene import from_record
+from engine.world import World
+from test_control_grasp import scene
+from v2a_sim.control.verdict import facts
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import rollout
 
 
 def _scene(*placed, want=None):

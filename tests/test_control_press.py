@@ -9,10 +9,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import scene  # noqa: E402
-from v2a_sim.control.primitives import appliances  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import rollout  # noqa: E402
+from test_control_grasp import scene
+from v2a_sim.control.primitives import appliances
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import rollout
 
 BY_THE_BASE = [("coffee_maker1", 0.4695, -0.1691, 3.3572, "large"), ("blender1", 0.4419, -0.1299, 5.1352, "large")]
 

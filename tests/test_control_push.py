@@ -206,7 +206,6 @@ def test_the_hand_backs_off_the_pushed_object():
     """After a pitched stroke the hand is off the pushed face, behind the object's footprint, so the
     rise after it, which levels the hand, does not drag the object (a kettle lifted 3 cm)."""
     from v2a_sim.control.twin import geometry as geo
-    from v2a_sim.control.primitives import push
     from v2a_sim.control.twin.physics import new
     from v2a_sim.control.verdict.rollout import rollout
     ph = new(_scene("soda_can", 0.3))

@@ -69,7 +69,6 @@ def test_push_square_within_the_friction_cone(name, scene, targets, plan):
     import math
     from v2a_sim.control.primitives import push
     from v2a_sim.control.poses import push_pose
-    from v2a_sim.control.poses import push_way
     from v2a_sim.control.twin.physics import new
     from v2a_sim.control.verdict.rollout import rollout
     ph = new({"objects": CONE_SCENES[scene]})
@@ -111,7 +110,6 @@ def test_travel_height_clears_the_tall_neighbours_under_the_way():
     included, above the bbox) of a tall neighbour within the hand's reach of the way; with the
     neighbour moved far off the height stays as it was."""
     import copy
-    from v2a_sim.control.poses import push_pose
     from v2a_sim.control.poses import push_way
     from v2a_sim.control.twin.physics import new
     objs = [copy.deepcopy(o) for o in CONE_SCENES[111][1:]]  # the pan and the purple kettle 28 cm from it

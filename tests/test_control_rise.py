@@ -16,13 +16,13 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from engine import catalogue  # noqa: E402
+from engine import catalogue
 from v2a_sim.control.poses import held_rise
-from v2a_sim.control.poses import lid as lid_pose  # noqa: E402
-from v2a_sim.control.primitives import CONTROLLERS  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import physical  # noqa: E402
-from v2a_sim.dataset.scenes import make_object  # noqa: E402
+from v2a_sim.control.poses import lid as lid_pose
+from v2a_sim.control.primitives import CONTROLLERS
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import physical
+from v2a_sim.dataset.scenes import make_object
 
 CAT = catalogue.load()
 OPEN_GRASP = "move::1 avoid::0 move::down open move::up move::0 avoid::1 move::down grasp::soft"

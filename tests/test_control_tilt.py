@@ -15,12 +15,13 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from v2a_sim.control.poses import tilt  # noqa: E402
-from v2a_sim.control.twin.physics import new  # noqa: E402
-from v2a_sim.control.verdict.rollout import physical  # noqa: E402
-from v2a_sim.sim import meshes  # noqa: E402
+from v2a_sim.control.poses import tilt
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import physical
+from v2a_sim.sim import meshes
 
-SCENES = json.load(open(os.path.join(os.path.dirname(__file__), "data", "tilt_scenes.json")))
+with open(os.path.join(os.path.dirname(__file__), "data", "tilt_scenes.json")) as fh:
+    SCENES = json.load(fh)
 CASES = {  # scene, task, targets, plan, the lowering at the glass (its step index)
     # since the lid's stop is 1.70 rad (was 1.85) the pot's open lid leans 2.6 cm less over glass3 and a
     # pointing-down straddle is clear: the plan must still pass, the lean is no longer needed (LEVEL)

@@ -37,11 +37,11 @@ HOME, POINT = -1, -2
 class Rig:
     def __init__(self, physics: Physics, recorder=None):
         self.ph = physics
-        self.ik = physics.__dict__.get("_ik")  # one IK (and its scratch MjData, ~1 ms to allocate) per twin
-        if self.ik is None:
-            self.ik = physics._ik = ik_mod.IK(physics)
+        if physics.ik_solver is None:  # one IK (and its scratch MjData, ~1 ms to allocate) per twin
+            physics.ik_solver = ik_mod.IK(physics)
+        self.ik = physics.ik_solver
         m = physics.model
-        self._lead = -m.actuator_biasprm[physics.arm_act, 2] / m.actuator_gainprm[physics.arm_act, 0]  # kv/kp
+        self.servo_lag = -m.actuator_biasprm[physics.arm_act, 2] / m.actuator_gainprm[physics.arm_act, 0]  # kv/kp
         self.recorder = recorder
         self.reset()
 
@@ -49,7 +49,7 @@ class Rig:
         ph = self.ph
         ph.reset()
         self.q = ph.arm_q()  # current joint target
-        self.yaw = self._yaw_of(ph.tcp_mat())
+        self.yaw = self.yaw_of(ph.tcp_mat())
         self.where = HOME  # HOME, POINT or an object index: where the controller went
         self.xy = tuple(ph.tcp_pos()[:2])
         self.avoid = frozenset()
@@ -75,7 +75,7 @@ class Rig:
     def begin(self) -> None:
         self.budget_end = self.ph.sim_time + TIME_LIMIT_S
 
-    def _yaw_of(self, mat) -> float:
+    def yaw_of(self, mat) -> float:
         return math.atan2(mat[1, 1], mat[0, 1])
 
     def tick(self, n: int = 1, allowed=frozenset(), watch: bool = True) -> None:
@@ -103,7 +103,7 @@ class Rig:
 
     def _impacts(self) -> None:
         """A fragile object that stops faster than IMPACT_MPS in one tick has hit something: it breaks."""
-        qv = self.ph._qvel.tolist()  # plain floats: a few objects, cheaper than small numpy arrays
+        qv = self.ph.qvel_live.tolist()  # plain floats: a few objects, cheaper than small numpy arrays
         for k, i in enumerate(self.fragile):
             a, old = self.ph.free_dadr[i], self._vel[k]
             v = qv[a:a + 3]
@@ -142,7 +142,7 @@ class Rig:
         """
         q0, ph = self.q.copy(), self.ph
         n = max(1, int(round(duration / ph.dt_tick)))
-        lead = np.minimum(self._lead / (n * ph.dt_tick), LEAD_CAP)  # short moves: partial lead, no overshoot
+        lead = np.minimum(self.servo_lag / (n * ph.dt_tick), LEAD_CAP)  # short moves: partial lead, no overshoot
         s = (np.arange(1, n + 1) / n)[:, None]  # every tick's target at once (the same arithmetic per element)
         path = q0 + (q_goal - q0) * (smooth(s) + lead * 6.0 * s * (1.0 - s))
         for row in path:
@@ -200,7 +200,7 @@ class Rig:
         path = sweep_path(qs, n, by_travel)
         vel = np.gradient(path, ph.dt_tick, axis=0)
         for row, v in zip(path[1:n + 1], vel[1:n + 1]):
-            ph.set_arm_ctrl(row + self._lead * v)
+            ph.set_arm_ctrl(row + self.servo_lag * v)
             self.tick(1, allowed)
             yield
         ph.set_arm_ctrl(qs[-1])

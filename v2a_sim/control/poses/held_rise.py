@@ -89,7 +89,7 @@ def rise_hits(rig, p, q, allowed) -> bool:
 def _pairs(ph, d, mine, allowed) -> set:
     """(geom, geom) pairs in contact where an arm geom meets an object outside ``mine`` and
     ``allowed``, or a geom of the held part (and what it holds: ``mine``) meets another object."""
-    own, arm, out = ph._owner_l, ph.arm_geom, set()
+    own, arm, out = ph.owner_l, ph.arm_geom, set()
     for g1, g2 in d.contact.geom[:d.ncon].tolist():
         o1, o2 = own[g1], own[g2]
         for a, b, ob in ((g1, g2, o2), (g2, g1, o1)):

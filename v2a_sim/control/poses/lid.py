@@ -160,7 +160,8 @@ def rise_from(rig, i: int, p, c, high: float, mats, allowed) -> tuple:
 def rise_starts(p, hinge) -> list:
     """Points 3 and 6 cm from ``p`` (the hand over a lever) away from the robot's base, away from the
     hinge's middle (the lever's side of the lid), and between the two."""
-    unit = (lambda v: v / max(float(np.linalg.norm(v)), 1e-6))
+    def unit(v):
+        return v / max(float(np.linalg.norm(v)), 1e-6)
     out, away = unit(np.array([p[0], p[1], 0.0])), unit(np.array([p[0] - hinge[0], p[1] - hinge[1], 0.0]))
     return [p + d * v for v in (out, away, unit(out + away)) for d in (0.03, 0.06)]
 

@@ -36,7 +36,9 @@ YAW_CLEAR = 0.02  # a yaw this clear of the others (footprints) is as good as an
 SIDE_DROP = 0.06  # a fallback way in: down this far to one side of the start, then in at push height
 OPEN_HALF, FINGER_W, PROTRUDE_M = 0.035, 0.017, 0.02  # straddling a handle: fingers' inner faces 3.5 cm
 # either side of the line, 17 mm wide; for a part sticking out at least 2 cm behind where they meet the body
-OFF_STEP = 0.01  # off-centre strokes: centred on the first contact point or this far to either side (of the 34 mm fingertips' 17 mm half width)
+# off-centre strokes: centred on the first contact point or this far to either side (of the 34 mm fingertips' 17 mm half
+# width)
+OFF_STEP = 0.01
 MORE_YAWS, MORE_HEIGHTS = 6, 2  # the fallback approaches try the clearest yaws (and flips) and first heights
 CLOSE_IN = 0.015  # the last fallback: the ways in with the start this much nearer the object (the
 # fingertips 1.5 cm off its face: a neighbour 2-4 cm behind it met the hand body coming down 3 cm off it)
@@ -84,7 +86,8 @@ def _push_yaws(ph, i: int, start, u, ride) -> list:
     cone = friction_cone(ph, i)
     if not others:
         return sorted(cands, key=lambda y: abs(y - across))
-    return sorted(cands, key=lambda y: (slant_yaw(y, across) > cone, -round(min(clear(y), YAW_CLEAR), 3), abs(y - across)))
+    return sorted(cands, key=lambda y: (slant_yaw(y, across) > cone, -round(min(clear(y), YAW_CLEAR), 3),
+                                        abs(y - across)))
 
 
 def friction_cone(ph, i: int) -> float:
@@ -224,8 +227,8 @@ def _stages(rig, i: int, stages, u, p0, zt: float, allowed, zmax, tips, more) ->
 def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, seen) -> tuple:
     """(the first candidate of ``groups`` whose path is clear by CHECK_MARGIN or None, the first
     clear one or None (of the first group with a clear one: a tight way in a group before a roomy one
-    in a later group; a slanted close-in face, roomier, slid a glass off it), (the one going farthest before a touch, how far) or None); the fallback ways
-    in, ``more`` and the close-in group, also try the hand leaning forward. ``seen``: the
+    in a later group; a slanted close-in face, roomier, slid a glass off it), (the one going farthest
+    before a touch, how far) or None); the fallback ways in, ``more`` and the close-in group, also try the hand leaning forward. ``seen``: the
     candidates checked before (key -> (k, clear by the margin)), not checked again."""
     ph, free = rig.ph, allowed - {i}
     best, tight = None, None
@@ -244,13 +247,14 @@ def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, se
                         tl = tl + lean_tilts(ph, i, y, u, z, zmax)
                     tl = [(0.0, r) for r in side_leans(ph, i, u, z, zmax)] if leans else [(t, 0.0) for t in tl]
                     for tilt, roll in tl:
-                        key = (round(y, 6), round(tilt, 6), round(z, 6), fingers, close, *np.round(s, 6), *np.round(drop, 6),
-                               *np.round(np.ravel(via), 6), round(roll, 6))
+                        key = (round(y, 6), round(tilt, 6), round(z, 6), fingers, close, *np.round(s, 6),
+                               *np.round(drop, 6), *np.round(np.ravel(via), 6), round(roll, 6))
                         if key not in seen:
                             mat = hand_mat(y, tilt, roll)
                             poses = [(p, mat, a) for p, a in path]
                             k = first_hit(rig, poses, fingers)
-                            seen[key] = (k, len(poses), k == len(poses) and first_hit(rig, poses, fingers, CHECK_MARGIN) == k)
+                            roomy = k == len(poses) and first_hit(rig, poses, fingers, CHECK_MARGIN) == k
+                            seen[key] = (k, len(poses), roomy)
                         k, full, roomy = seen[key]
                         pose = Pose(y, z, tilt, drop, hand_mat(y, tilt, roll), k == full, s, fingers, close, roll=roll)
                         if roomy:

@@ -14,7 +14,9 @@ from ..twin import ik as ik_mod
 from ..twin.kinematics import path_hits
 from .descent import MARGINS, descent_clear, minded
 
-RIM_DEPTH = 0.010  # m: tcp below a rim-gripped container's top (1.2 cm: the inner pad rode the procedural bowls' curving inner wall and crushed them; 0.8 cm: pack bowl1 slipped)
+# m: tcp below a rim-gripped container's top (1.2 cm: the inner pad rode the procedural bowls' curving inner wall and
+# crushed them; 0.8 cm: pack bowl1 slipped)
+RIM_DEPTH = 0.010
 
 
 def rim_grip(ph, j: int) -> bool:

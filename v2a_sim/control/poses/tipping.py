@@ -56,7 +56,7 @@ def trailing(ph, i: int, c, u, o: float = 0.0) -> float:
     q = np.array([ax * sx * ex / 2 + ay * sy * ey / 2 for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
     q = q + (ph.obj_pos(i)[:2] - np.asarray(c, float))
     lat, back = q @ n - o, -(q @ u)
-    cand = [b for l, b in zip(lat, back) if abs(l) <= FACE_BAND]
+    cand = [b for w, b in zip(lat, back) if abs(w) <= FACE_BAND]
     for k in range(4):
         l0, l1, b0, b1 = lat[k], lat[(k + 1) % 4], back[k], back[(k + 1) % 4]
         for line in (-FACE_BAND, FACE_BAND):

@@ -41,7 +41,7 @@ def shake(rig, _=None) -> dict:
     q0 = rig.q.copy()
     fz = []
     n = int(round(0.3 / ph.dt_tick))  # one cycle of 0.3 s
-    for cyc in range(2):
+    for _cycle in range(2):
         for k in range(n):
             s = math.sin(2 * math.pi * k / n)
             ph.set_arm_ctrl(q0 + (qa - q0) * max(s, 0) + (qb - q0) * max(-s, 0))
@@ -64,7 +64,7 @@ def rotate(rig, _=None) -> dict:
     q[6] += math.pi / 2 if q[6] + math.pi / 2 < ik_mod.LIMITS[6, 1] else -math.pi / 2
     rig.joint_move(q, 0.6, rig.allowed())
     rig.tick(10, rig.allowed())
-    rig.yaw = rig._yaw_of(ph.tcp_mat())
+    rig.yaw = rig.yaw_of(ph.tcp_mat())
     check_held(rig, "rotating")
     turned = abs((ph.obj_yaw(i) - y0 + math.pi) % (2 * math.pi) - math.pi)
     if abs(turned - math.pi / 2) > math.radians(20):

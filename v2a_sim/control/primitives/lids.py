@@ -163,7 +163,8 @@ def _hover_yaw(rig, i: int, allowed, path, yaw: float) -> float:
     for y in (yaw, rig.ph.obj_yaw(i) + math.pi / 2):
         y = rig.near_yaw(y)
         for yy in (y, y + math.pi if y < rig.yaw else y - math.pi):
-            if path_hits(rig, [(p, ik_mod.down_mat(yy)) for p in path], allowed, fingers=FINGER_OPEN, forbid=forbid) == set():
+            poses = [(p, ik_mod.down_mat(yy)) for p in path]
+            if path_hits(rig, poses, allowed, fingers=FINGER_OPEN, forbid=forbid) == set():
                 return yy
     return yaw
 

@@ -25,7 +25,8 @@ def lower_held(rig, j: int) -> float:
     aim = None
     if j >= 0:
         aim = geo.cavity(ph, j)[0] if ph.scene.objects[j].aff.container else ph.obj_pos(j)[:2]
-        c = aim + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])  # the held object's centre over c (a rim grip holds it off the tcp)
+        # the held object's centre over c (a rim grip holds it off the tcp)
+        c = aim + (ph.tcp_pos()[:2] - ph.obj_pos(rig.held)[:2])
         rig.go([c[0], c[1], ph.tcp_pos()[2]], allowed=rig.allowed())
         clear_of_lid(rig, j)
     bottom = placement_bottom(rig, j)

@@ -52,7 +52,7 @@ def _glide(rig, q, ticks: int, allowed) -> None:
     """Joint targets along a straight line to ``q`` at constant speed, led by the servos' lag (so
     consecutive glides make one continuous motion, not a stop at every waypoint)."""
     ph, q0 = rig.ph, rig.q.copy()
-    lead = np.minimum(rig._lead / (ticks * ph.dt_tick), 0.5)
+    lead = np.minimum(rig.servo_lag / (ticks * ph.dt_tick), 0.5)
     for k in range(1, ticks + 1):
         ph.set_arm_ctrl(q0 + (q - q0) * (k / ticks + lead))
         rig.tick(1, allowed)
@@ -81,8 +81,9 @@ def run_stroke(rig, i: int, c0, u, start, pose: Pose, allowed, ride, aim0) -> np
     normal: a drifted object is steered back) and moved across onto the line through the object's
     centre along that aim (a wine glass drifting aside slid off the face's end while the hand
     went on straight), the fingers' leading point on that line (``_lead_offset``), until the object
-    has gone one step from ``aim0`` (``push_aim``) or the hand its whole stroke (counted on from where the object first moved). The hand glides at a constant speed in contact (stop-and-go shoved light glasses
-    over)."""
+    has gone one step from ``aim0`` (``push_aim``) or the hand its whole stroke (counted on from where
+    the object first moved). The hand glides at a constant speed in contact (stop-and-go shoved light
+    glasses over)."""
     ph = rig.ph
     n, mat = np.array([-u[1], u[0]]), pose.mat
     hand = start + u * (PUSH_GAP - 0.012)
@@ -236,7 +237,8 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     rig.line([pose.drop[0], pose.drop[1], zt], allowed=allowed, step=0.06, mat=pose.mat)
     rig.line([pose.drop[0], pose.drop[1], pose.z], allowed=allowed, step=0.06, mat=pose.mat)
     start = pose.start
-    if abs(float((pose.drop - start) @ np.array([-u[1], u[0]]))) > 1e-6:  # from the side: in at push height (the checked way)
+    # from the side: in at push height (the checked way)
+    if abs(float((pose.drop - start) @ np.array([-u[1], u[0]]))) > 1e-6:
         rig.line([start[0], start[1], pose.z], speed=SPEED_IN, allowed=allowed, step=0.03, mat=pose.mat)
     mat = run_stroke(rig, i, c0[:2], u, start - u * pose.close, pose, allowed, ride, aim0)  # close-in: as from PUSH_GAP
     if pose.tilt or ph.obj_up(i) >= LEANING_UP or flat(ph, i):
@@ -246,7 +248,8 @@ def push(rig, d: str, u: np.ndarray) -> dict:
     along, side = float(moved @ u), float(abs(moved @ np.array([-u[1], u[0]])))
     rig.xy = tuple(ph.obj_pos(i)[:2])
     if not (0.06 <= along <= 0.14 and side <= 0.04):
-        raise PhysFail(FailCode.PUSH_FAILED, f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
+        raise PhysFail(FailCode.PUSH_FAILED,
+                       f"object {i} moved {along * 100:.1f} cm along {d}, {side * 100:.1f} cm aside")
     if ph.obj_up(i) < min(TIPPED_UP, up0 - 0.05):  # slid, the spec says; one that fell over did not
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, ph.obj_up(i)))))
         raise PhysFail(FailCode.PUSH_FAILED, f"object {i} tipped over ({tilt:.0f} deg from upright) while pushed {d}")

@@ -30,7 +30,8 @@ QUARTER_FIRST = (0.0, math.pi / 2, -math.pi / 2, math.pi)
 # the fingers are symmetric under a half turn about the vertical: for the empty hand and for a part
 # between the pads (its footprint unchanged) a half turn is tried before a quarter
 HALF_FIRST = (0.0, math.pi, math.pi / 2, -math.pi / 2)
-REACH_LEANS = (0.05, -0.05, 0.1, -0.1, 0.15, -0.15, 0.2, -0.2)  # rad: a lean of the hand where pointing down is out of reach
+# rad: a lean of the hand where pointing down is out of reach
+REACH_LEANS = (0.05, -0.05, 0.1, -0.1, 0.15, -0.15, 0.2, -0.2)
 
 
 def rise(rig, allowed, z: float | None = None) -> None:
@@ -84,7 +85,8 @@ def travel(rig, xy, allowed) -> None:
     # a held object swings on the pads' torsional friction: a rim grip travels gently, any other
     # at half the free speed (a smoothstep of 40 cm at 1.2 m/s peaks near 2 g, flinging tall glasses)
     speed = 1.2 if rig.held < 0 else 0.4 if rig.rim else HELD_SPEED
-    if rig.held >= 0 and rig.grip in ("soft", "hard"):  # a straight line at the hand's orientation (a joint-space move tilts the hand on the way)
+    # a straight line at the hand's orientation (a joint-space move tilts the hand on the way)
+    if rig.held >= 0 and rig.grip in ("soft", "hard"):
         if not _turning_sweep(rig, [xy[0], xy[1], z], speed, allowed):
             rig.sweep_line([xy[0], xy[1], z], speed, allowed, tol=0.008)
     else:
@@ -133,7 +135,8 @@ def _reachable_travel_yaw(rig, pos, turns=QUARTER_FIRST) -> float:
     for dyaw in turns:
         mat = ik_mod.down_mat(rig.yaw + dyaw)
         if rig.reaches(pos, mat):
-            if dyaw and rig.held >= 0:  # the engine keeps the part's yaw: said in the step, so a later footprint reads true
+            # the engine keeps the part's yaw: said in the step, so a later footprint reads true
+            if dyaw and rig.held >= 0:
                 rig.notes.append(f"the hand turned {math.degrees(dyaw):+.0f} deg to reach the destination; "
                                  f"object {rig.held} turned with it")
             return rig.yaw + dyaw
@@ -152,7 +155,8 @@ def _reach_lean(rig, pos):
         for axis in ("x", "y"):
             mat = ik_mod.down_mat(rig.yaw, tilt, axis)
             if rig.reaches(pos, mat):
-                rig.notes.append(f"the hand leans {tilt:+.2f} rad about its {axis} axis to reach {np.round(pos, 3).tolist()}")
+                rig.notes.append(f"the hand leans {tilt:+.2f} rad about its {axis} axis to reach "
+                                 f"{np.round(pos, 3).tolist()}")
                 return mat
     return None
 

@@ -68,7 +68,7 @@ class Contacts:
         n, out = self.data.ncon, [0.0, 0.0]
         if n == 0:
             return tuple(out)
-        side, owner, f6, m, d = self._finger_side_l, self._owner_l, self._f6, self.model, self.data
+        side, owner, f6, m, d = self._finger_side_l, self.owner_l, self._f6, self.model, self.data
         for c, (a, b) in enumerate(d.contact.geom[:n].tolist()):
             k = (side[a] if owner[b] == i else 0) + (side[b] if owner[a] == i else 0)
             if k:  # a finger geom against object i: only these need mj_contactForce
@@ -86,7 +86,7 @@ class Contacts:
         force, though the finger can push the object no harder than its actuator and inertia."""
         d, m = self.data, self.model
         out = [np.zeros(3), np.zeros(3)]
-        side, owner, f6 = self._finger_side_l, self._owner_l, self._f6
+        side, owner, f6 = self._finger_side_l, self.owner_l, self._f6
         for c, (a, b) in enumerate(d.contact.geom[:d.ncon].tolist()):
             if owner[b] == i and side[a]:
                 k, sgn = side[a], 1.0  # contact frame's normal points from geom1 (the finger) to geom2

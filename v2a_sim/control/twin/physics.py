@@ -65,10 +65,11 @@ class Physics(Contacts):
         self.scratch = mujoco.MjData(m)  # for mj_setConst after a mass change
         self._f6 = np.zeros(6)
         self._warn = self.data.warning.number  # a live view: MuJoCo's warning counters
-        self._qvel = self.data.qvel  # live views (MjData's buffers never move): no new array object a tick
+        self.qvel_live = self.data.qvel  # live views (MjData's buffers never move): no new array object a tick
         self.xpos_z = self.data.xpos[:, 2]
         self.ctrl_log = None  # a list to record each tick's controls (benchmarks replay them)
         self.probe = None  # a callable run after every physics step (measure::weight's wrist read-out)
+        self.ik_solver = None  # the rigs' IK of this twin (motion.rig makes it on first use)
         self.n = len(twin.objects)
         resolve_ids(self, m)
         self.reset()
@@ -114,7 +115,7 @@ class Physics(Contacts):
 
     def finite(self) -> bool:
         """No bad-state warning from MuJoCo (it resets a diverged state) and finite velocities."""
-        w, q = self._warn, self._qvel
+        w, q = self._warn, self.qvel_live
         return not (w[_BADQPOS] or w[_BADQVEL] or w[_BADQACC]) and math.isfinite(q.dot(q))
 
     def edits(self) -> tuple:

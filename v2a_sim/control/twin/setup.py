@@ -71,7 +71,7 @@ def resolve_ids(ph, m) -> None:
     for k, geoms in enumerate(ph.finger_geoms):
         ph.finger_side[list(geoms)] = k + 1
     ph.ft_site = m.site("ft_site").id
-    ph._finger_side_l, ph._owner_l = ph.finger_side.tolist(), owner.tolist()
+    ph._finger_side_l, ph.owner_l = ph.finger_side.tolist(), owner.tolist()
     ph.free_qadr = [m.jnt_qposadr[jid(f"{o.body}_free")] for o in ph.twin.objects]
     ph.free_dadr = [int(m.jnt_dofadr[jid(f"{o.body}_free")]) for o in ph.twin.objects]
     ph.lid_qadr = [m.jnt_qposadr[jid(o.lid_hinge)] if o.lid_hinge else -1 for o in ph.twin.objects]

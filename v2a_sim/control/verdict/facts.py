@@ -90,7 +90,8 @@ DONE = {
     "check_other_side": lambda r, t, p: event(r, "flipped", t[0]),
     # the object, not the tcp, one step from where it stood (a rim grip holds a bowl 4 cm off the tcp)
     "pick_up_move_dir": lambda r, t, p: held_up(r, t[0]) and _near(r.ph.obj_pos(t[0]), _shift(r, t[0], p["direction"])),
-    "pick_up_move_over": lambda r, t, p: held_up(r, t[0]) and geo.inside_footprint(r.ph, t[1], r.ph.tcp_pos()[:2], 0.01),
+    "pick_up_move_over": lambda r, t, p: held_up(r, t[0]) and geo.inside_footprint(r.ph, t[1], r.ph.tcp_pos()[:2],
+                                                                                 0.01),
     "push_dir": lambda r, t, p: slid(r, t[0]) and _near(r.ph.obj_pos(t[0]), _shift(r, t[0], p["direction"])),
     "push_towards": lambda r, t, p: _closer(r, t[0], t[1]),
     "stack": lambda r, t, p: on_top(r, t[0], t[1]),
