@@ -1,4 +1,4 @@
-"""The lowering keeps off what the engine says it must not touch (v2a_sim/control/moves.py).
+"""The lowering keeps off what the engine says it must not touch (v2a_sim/control/primitives/lower.py).
 
 The engine's rule: a neighbour farther than the 4 cm clearance from the object
 the hand lowers at is never touched, whatever the plan lists in ``avoid``.  The

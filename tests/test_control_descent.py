@@ -14,6 +14,7 @@ import pytest
 pytest.importorskip("mujoco")
 
 from test_control_grasp import needs_pack, scene
+from v2a_sim.control.constants import FINGER_OPEN
 from v2a_sim.control.twin import geometry as geo
 from v2a_sim.control.twin import kinematics
 from v2a_sim.control.primitives import lower, travel
@@ -154,10 +155,12 @@ def test_straddle_beside_a_kettle_lever_keeps_room_to_spare():
     above = c[2] + ph.height[1] + 0.04
     hi = list(np.linspace(top, above, 2 + int((top - above) / 0.08))[:-1])
     path = [(c[0], c[1], h) for h in [*hi, *np.linspace(above, z, 4)]]
-    yaw, lean = tilt.roomy_yaw(rig, 1, frozenset(), path, len(hi), True, 0.08, True, False)
+    yaw, lean = tilt.roomy_yaw(rig, 1, frozenset(), path, len(hi), free=True, fingers=FINGER_OPEN, straddle=True,
+                               attach=False)
     assert yaw is not None
     pts, n_high = tilt.dense(path, len(hi)) if lean else (path, len(hi))
-    assert descent.descent_clear(rig, 1, frozenset(), pts, n_high, yaw, 0.08, descent.ROOMY[-1], mat=tilt.mat(yaw, lean))
+    assert descent.descent_clear(rig, 1, frozenset(), pts, n_high, yaw, fingers=FINGER_OPEN,
+                                 margin=descent.ROOMY[-1], mat=tilt.mat(yaw, lean))
     out = rollout(new(rec), "empty", [1], {}, "move::1 move::down grasp::hard move::up flip")
     assert out["physical"]["success"], out["physical"]
 

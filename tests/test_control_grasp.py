@@ -174,10 +174,10 @@ def test_suction_bookkeeping_restarts_when_the_clock_goes_back():
     from v2a_sim.sim import suction
     ph = new(scene(("plate1", 0.5, 0.0, 0.0)))
     m, d = ph.model, ph.data
-    cup = suction._ids(m)[1]
+    cup = suction.cup_ids(m)[1]
     mujoco.mj_step(m, d)
-    suction._release(d, cup).add(m.nbody + 5)  # a body id this model does not have
+    suction.release_pulls(d, cup).add(m.nbody + 5)  # a body id this model does not have
     mujoco.mj_resetData(m, d)
-    suction._release(d, cup)  # must not index the stale id
+    suction.release_pulls(d, cup)  # must not index the stale id
     mujoco.mj_step(m, d)
-    assert not suction._release(d, cup)
+    assert not suction.release_pulls(d, cup)

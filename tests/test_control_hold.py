@@ -32,7 +32,7 @@ HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can
         ("glass3", 0),  # a plastic glass in a hard grip: it crept to the pad edge under per-tick servo steps
         ("pan2", 0)]  # 1.6 kg on the 24 mm cup: it peeled off when tilted under per-tick servo steps
 # the pack's glass bowl1 held by its rim pivoted in an 18 N pinch when inverted (a strict known
-# failure until the soft rim pinch went to hands.RIM_SOFT_N)
+# failure until the soft rim pinch went to grip.RIM_SOFT_N)
 KNOWN = [("bowl1", 0)]
 
 
@@ -130,7 +130,7 @@ VAL_SCENE_168 = {"objects": [  # the paper preset's val scene 168
 def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
     """Val scene 168: glass3 taken at yaw 1.83 (joint 7 at -2.54) and carried over plate1 at
     x 0.47, y -0.17, where that yaw needs joint 7 beyond its -2.90 limit (a strict ``unreachable``
-    before ``moves._turning_sweep``).  The hand turns half a turn on the way, in one sweep, and the
+    before ``travel.move_to``).  The hand turns half a turn on the way, in one sweep, and the
     glass arrives centred between the pads and is stacked on the plate."""
     ph = new(VAL_SCENE_168)
     toks = ["move::4", "move::down", "grasp::hard", "move::up", "move::1", "move::down", "release"]
@@ -181,8 +181,8 @@ TEST_SCENE_117 = {"objects": [  # the paper preset's test scene 117 (scissors 5 
 def test_scissors_sealed_off_centre_stay_on_the_cup_in_a_flip():
     """Test scene 117: scissors sealed 3 cm off their centre of mass (the flat spot a clear yaw
     allows); the half turn's wrist swings joint 5 1.03 rad in its last 30 degrees, which at the
-    span-only duration ran at 5-7 rad/s and flung them off (a strict ``slip`` before
-    ``held._segment_peak``)."""
+    span-only duration ran at 5-7 rad/s and flung them off (a strict ``slip`` before the duration
+    counted the sweep's peak joint speed, ``held.half_turn_s``)."""
     out = rollout(new(TEST_SCENE_117), "check_other_side", [5], {}, "move::5 move::down grasp::attach move::up flip")
     assert out["physical"]["success"], out["physical"]
     assert out["steps"][-1]["least_up"] < -0.9

@@ -1,4 +1,4 @@
-"""Physical open / close (v2a_sim/control/lids.py) on the twin's hinged lids.
+"""Physical open / close (v2a_sim/control/primitives/lids.py) on the twin's hinged lids.
 
 Every lidded catalogue instance is opened and closed again by the arm, on both
 mesh sources where the pack is present and with the container's hinge towards

@@ -179,7 +179,7 @@ def test_a_raised_release_does_not_meet_the_close_neighbour():
     away with its lid lever towards it.  The engine lowers nothing in a raised release, so the
     controller's own descent into the kettle minds every other object: the descent the lid check
     passed with the hand body under 1 mm from the twin's lever met it (a strict ``touched`` before
-    ``hands._twist_clear``).  The can still ends inside, the twin untouched."""
+    ``grip.release``).  The can still ends inside, the twin untouched."""
     plan = ["move::1", "avoid::0", "move::down", "open", "move::up", "move::2", "move::down", "grasp::hard",
             "move::up", "move::1", "rotate", "release"]
     ph, out = _run(VAL_SCENE_180, "rotate_put_in", [2, 1], plan)

@@ -1,6 +1,6 @@
 """The push controller on a free table: each kind of object pushed one step in each direction.
 
-Invariants of ``move::<dir>`` with the hand lowered (v2a_sim/control/push.py): the object slides
+Invariants of ``move::<dir>`` with the hand lowered (v2a_sim/control/primitives/push.py): the object slides
 one engine step (6-14 cm along, under 4 cm aside, the controller's own push_failed bounds), the
 task push_dir is done physically (within 3 cm of the step's end, never lifted), and the push
 height and hand pitch never tip what they push (the tip rule is checked on its own).

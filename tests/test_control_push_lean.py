@@ -1,4 +1,4 @@
-"""A push whose hand leans sideways (v2a_sim/control/push_way.py: side_leans, leaning_rise), and a stroke
+"""A push whose hand leans sideways (v2a_sim/control/poses/push_way.py: side_leans, leaning_rise), and a stroke
 that ends where the check says its next pose would touch (push.steer_pose).
 
 A glass pushed behind (towards the arm's base) with a thermos 5.6 cm beside the push line at the

@@ -1,4 +1,4 @@
-"""The push's pose search (v2a_sim/control/push_pose.py) beside close neighbours.
+"""The push's pose search (v2a_sim/control/poses/push_pose.py) beside close neighbours.
 
 Two scenes of the paper dataset's val split (records copied here) whose ground-truth pushes the hand
 could not make clear of an avoided neighbour: a plate pushed front with a toaster 2.9 cm behind it

@@ -1,4 +1,4 @@
-"""A held part's rise keeps off a standing open lid (v2a_sim/control/held_rise.py).
+"""A held part's rise keeps off a standing open lid (v2a_sim/control/poses/held_rise.py).
 
 bowl1 stands 2.5 cm from a food box's hinge (the layout of test-0004744, scene 499); the box is
 opened first, then the bowl is gripped by its rim and raised.  Straight up, its rim met the lid's

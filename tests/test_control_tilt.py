@@ -1,4 +1,4 @@
-"""Tilted lowerings (v2a_sim/control/tilt.py): an object beside a container whose lid stands open.
+"""Tilted lowerings (v2a_sim/control/poses/tilt.py): an object beside a container whose lid stands open.
 
 Layouts of paper-dataset test instructions (put_in / hide_in): the container is opened first and its
 lid stands at its stop, leaning over the hinge side; the glass to put in stands a few cm beside it.

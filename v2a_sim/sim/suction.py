@@ -34,12 +34,14 @@ class Hold(NamedTuple):
 _PULLED = weakref.WeakKeyDictionary()
 
 
-def _ids(model):
+def cup_ids(model):
+    """(cup geom id, cup body id, the cup geom's margin) of ``model``."""
     g = model.geom(CUP_GEOM)
     return g.id, model.body(CUP_BODY).id, float(g.margin[0])
 
 
-def _release(data, cup_body) -> set:
+def release_pulls(data, cup_body) -> set:
+    """Clear the pull wrenches last applied in ``data`` (and the cup body's); the new, empty set of pulled bodies."""
     t, pulled = _PULLED.get(data, (-1.0, set()))
     if data.time < t:
         pulled = set()  # reset: the wrenches were cleared with the state
@@ -52,7 +54,7 @@ def _release(data, cup_body) -> set:
 
 def touching(model, data):
     """(body id, contact point) of what the cup touches, or (-1, None)."""
-    cup, _, margin = _ids(model)
+    cup, _, margin = cup_ids(model)
     n = data.ncon
     if n == 0:
         return -1, None
@@ -69,8 +71,8 @@ def touching(model, data):
 
 def apply(model, data, on: bool, force: float = SUCTION_N) -> Hold:
     """Set this step's suction wrenches; returns which body is held."""
-    cup_body = _ids(model)[1]
-    pulled = _release(data, cup_body)
+    cup_body = cup_ids(model)[1]
+    pulled = release_pulls(data, cup_body)
     if not on:
         return Hold(-1, 0.0)
     body, point = touching(model, data)

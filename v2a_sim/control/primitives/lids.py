@@ -21,7 +21,7 @@ open / closed).  After either, the hand hovers over the object again, lowered.
 docs/control.md (*Lids*) says why (suction turning the wrist, a knob pinch and
 a tab pushed towards the hinge failed) and what was measured.
 
-The lid's geometry and the hand's reach are in :mod:`.lid_pose`, the lever press's
+The lid's geometry and the hand's reach are in :mod:`..poses.lid`, the lever press's
 pose search in :mod:`.lever`, a held part's yaw over an open lid in :mod:`.lid_clear`.
 """
 from __future__ import annotations

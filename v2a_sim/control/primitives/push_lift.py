@@ -43,7 +43,7 @@ def rise_from_push(rig, zt: float, allowed) -> None:
     nearest yaw (15-degree steps, all round) at which IK reaches every waypoint (near the base or at the far
     corners a stroke can end where the arm reaches the table but not the way up at that yaw). A hand
     still pitched from the last push rises pitched first and levels at zt (``_rise_pitched``); one
-    lowered leaning rises as ``moves.rise`` takes it (``push_way.leaning_rise``)."""
+    lowered leaning rises as ``travel.rise`` takes it (``leaning_rise``)."""
     if leaning_rise(rig, zt, allowed):
         return
     _rise_pitched(rig, zt, allowed)
@@ -75,7 +75,7 @@ def _rise_pitched(rig, zt: float, allowed) -> None:
 
 def leaning_rise(rig, zt: float, allowed) -> bool:
     """A hand lowered leaning (the descent's tilted straddle, ``rig.tilt``) rises the way
-    ``moves.rise`` takes it (``tilt.tilted_rise``: the lean held beside the obstacle, levelled on
+    ``travel.rise`` takes it (``lower.tilted_rise``: the lean held beside the obstacle, levelled on
     the way up, the waypoints checked first); True when it did.  The push's own straight rise
     levels the hand at once: beside glass4 the levelling wrist swung into a thermos's lid lever
     15 cm up, which the leaning descent had cleared."""

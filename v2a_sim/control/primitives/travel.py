@@ -1,7 +1,7 @@
 """Controllers of the travel primitives: avoid, move_to, move_dir (travel; pushes in push.py), move_up, move_down.
 
 Each is ``controller(rig, arg) -> dict`` (notes for the step record) and raises
-:class:`~v2a_sim.control.rig.PhysFail` when the motion cannot be done or
+:class:`~v2a_sim.control.errors.PhysFail` when the motion cannot be done or
 went wrong physically.  Preconditions are read from the simulated state
 (tcp height, contacts), never from the symbolic engine.
 """

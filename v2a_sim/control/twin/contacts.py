@@ -3,7 +3,7 @@ what an object touches, each finger's normal and net press on an object, the suc
 margin, the arm's normal and tangential contact forces on an object.
 
 They read the active contacts of ``data`` (``mj_contactForce`` only on the pairs that matter) through
-the tables :func:`.physics_setup.resolve_ids` builds.
+the tables :func:`.setup.resolve_ids` builds.
 """
 from __future__ import annotations
 

@@ -2,12 +2,12 @@
 
 :class:`Physics` owns one ``MjModel`` (built by :mod:`v2a_sim.sim.scene`, never
 edited there: the few run-time settings the controllers need are applied to
-the compiled model, see :func:`.physics_setup.tune`) and one ``MjData``.  Everything a
+the compiled model, see :func:`.setup.tune`) and one ``MjData``.  Everything a
 physical verdict reads comes through these methods, so the verdicts can be
 audited in one place: object poses, which object geoms the arm touches, the
 finger pads' contacts and normal forces, the lid hinge angle, the button slide
 travel, the wrist force sensor, the liquid mass.  The ids it reads by are resolved
-once (:func:`.physics_setup.resolve_ids`); the contact read-outs are in :mod:`.contacts`.
+once (:func:`.setup.resolve_ids`); the contact read-outs are in :mod:`.contacts`.
 """
 from __future__ import annotations
 

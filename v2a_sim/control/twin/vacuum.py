@@ -25,7 +25,7 @@ _MODEL: list = [None, None]  # [model, its constants]: one entry (a strong refer
 def _consts(model):
     """Ids and per-model constants, looked up once per model (named lookups cost more than the math)."""
     if _MODEL[0] is not model:
-        cup, cup_body, margin = suction._ids(model)
+        cup, cup_body, margin = suction.cup_ids(model)
         _MODEL[:] = [model, (cup, cup_body, margin, int(model.body_parentid[cup_body]),
                              model.geom_bodyid.tolist(), model.body_rootid.tolist(), model.body_weldid.tolist(),
                              model.body_jntadr.tolist(), model.jnt_type.tolist())]
@@ -85,7 +85,7 @@ def apply(model, data, on: bool, force: float) -> int:
     part's inertia so it stays slow against the once-per-tick update.
     """
     _, cup_body, _, hand, _, root, weld, jntadr, jtype = _consts(model)
-    pulled = suction._release(data, cup_body)
+    pulled = suction.release_pulls(data, cup_body)
     if not on:
         _SEAL.pop(data, None)
         return -1
