@@ -13,6 +13,7 @@ STEP = _K["push_step_m"]  # m: one move::<dir> step
 PUSH_GAIN = float(_K["push_gain_m"])  # m: how much closer a push brings an object (engine's approach rule)
 WS_X, WS_Y = tuple(_K["workspace_x_m"]), tuple(_K["workspace_y_m"])  # the hand point's workspace
 FINGER_OPEN = _K["gripper_max_opening_m"]  # m: the fingers' opening when lowered to straddle
+FINGER_HALF_OPEN = FINGER_OPEN / 2  # m: each finger's travel from the centre when open (set_fingers)
 FINGER_SPAN = _K["gripper_grasp_width_m"]  # m: widest object the open fingers can straddle
 MIN_SQUEEZE_H = _K["squeeze_min_height_m"]  # m: the pads need this much of an object's side
 CLEARANCE = float(_K["gripper_clearance_m"])  # m: a neighbour nearer than this is a close one

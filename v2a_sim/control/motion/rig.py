@@ -19,7 +19,7 @@ from ..constants import IMPACT_MPS
 from ..errors import FailCode, PhysFail
 from ..twin import geometry
 from ..twin import ik as ik_mod
-from ..twin.ik import smooth, sweep_path
+from ..twin.ik import SMOOTH_PEAK, smooth, sweep_path
 from ..twin.physics import Physics
 from .guards import shatter
 
@@ -31,6 +31,7 @@ JOINT_SPEED = 6.0  # rad/s of the fastest joint in a move
 HELD_JOINT_SPEED = 4.0  # rad/s: the fastest joint while a held part turns with the hand (flip, held travel)
 LEAD_CAP = 0.5  # at most this share of a move's own span as velocity feed-forward
 SWEEP_STEP = 0.02  # m between the IK waypoints of a smooth line (sweep_line)
+MIN_MOVE_S = 0.024  # s: the shortest move (3 control ticks)
 HOME, POINT = -1, -2
 
 
@@ -158,7 +159,7 @@ class Rig:
         q = self.solve(pos, mat)
         dist = float(np.linalg.norm(np.asarray(pos) - self.ik.fk(self.q)[0]))  # from the commanded pose
         dq = float(np.max(np.abs(q - self.q)))
-        self.joint_move(q, max(dist / speed, dq / JOINT_SPEED, 0.024), allowed, watch)
+        self.joint_move(q, max(dist / speed, dq / JOINT_SPEED, MIN_MOVE_S), allowed, watch)
         self.tick(settle, allowed, watch)
         if settle and tol:
             self.converge(pos, allowed, watch, tol)
@@ -225,7 +226,8 @@ class Rig:
                 return self.line(pos, speed, allowed)
             qs.append(r.q)
         span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
-        for _ in self.sweep(qs, max(1.5 * dist / speed, 1.5 * span / JOINT_SPEED, 0.024), allowed):  # speed: the peak
+        duration = max(SMOOTH_PEAK * dist / speed, SMOOTH_PEAK * span / JOINT_SPEED, MIN_MOVE_S)  # speed: the peak
+        for _ in self.sweep(qs, duration, allowed):
             pass
         self.tick(2, allowed)
         self.converge(pos, allowed, True, tol)

@@ -228,8 +228,9 @@ def _search(rig, i: int, groups, u, p0, zt: float, allowed, zmax, tips, more, se
     """(the first candidate of ``groups`` whose path is clear by CHECK_MARGIN or None, the first
     clear one or None (of the first group with a clear one: a tight way in a group before a roomy one
     in a later group; a slanted close-in face, roomier, slid a glass off it), (the one going farthest
-    before a touch, how far) or None); the fallback ways in, ``more`` and the close-in group, also try the hand leaning forward. ``seen``: the
-    candidates checked before (key -> (k, clear by the margin)), not checked again."""
+    before a touch, how far) or None); the fallback ways in, ``more`` and the close-in group, also try
+    the hand leaning forward. ``seen``: the candidates checked before (key -> (k, clear by the
+    margin)), not checked again."""
     ph, free = rig.ph, allowed - {i}
     best, tight = None, None
     for group, ys, zs, fingers, close, *leans in groups:

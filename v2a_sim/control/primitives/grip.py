@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...sim.suction import SUCTION_N
-from ..constants import FINGER_OPEN
+from ..constants import FINGER_HALF_OPEN, FINGER_OPEN
 from ..errors import FailCode, PhysFail
 from ..motion.guards import lowered_empty, shatter
 from ..poses.descent import open_lid_geoms
@@ -115,7 +115,7 @@ def grasp(rig, grip: str) -> dict:
             shatter(rig, i, f"pad force {peak:.0f} N")
             raise PhysFail(FailCode.CRUSHED, f"object {i} broke under a {peak:.0f} N grip")
         if not rig.held_now(i):
-            ph.set_fingers(0.04)
+            ph.set_fingers(FINGER_HALF_OPEN)
             rig.grip = ""
             raise PhysFail(FailCode.NO_GRIP, f"the fingers closed without holding object {i}")
     rig.held = i
@@ -142,7 +142,7 @@ def release(rig, _=None) -> dict:
     if raised:
         _aim_drop(rig, h)
     _let_go(rig, h)
-    ph.set_fingers(0.04)
+    ph.set_fingers(FINGER_HALF_OPEN)
     ph.set_suction(0.0, on=False)
     rig.held, rig.grip = -1, ""
     allowed = rig.allowed(h, rig.where)

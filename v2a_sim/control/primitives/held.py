@@ -17,6 +17,7 @@ from ..motion.rig import HELD_JOINT_SPEED
 from ..registry import controller
 from ..twin import geometry as geo
 from ..twin import ik as ik_mod
+from ..twin.ik import SMOOTH_PEAK
 from ..twin.kinematics import path_hits, raised_margins
 from .appliances import spill
 
@@ -119,7 +120,7 @@ def half_turn_s(rig, qs) -> float:
     the segments, one carrying most of joint 5's travel ran it at 5-7 rad/s (test-0001120), and
     bounding that by a longer half turn ran flips past the primitive's 6 s."""
     travel = float(np.abs(np.diff(np.asarray(qs), axis=0)).max(axis=1).sum())
-    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], 1.5 * travel / FLIP_JOINT_SPEED)
+    return max(FLIP_HALF_S["attach" if rig.grip == "attach" else "fingers"], SMOOTH_PEAK * travel / FLIP_JOINT_SPEED)
 
 
 def _flip_axis(rig) -> str:

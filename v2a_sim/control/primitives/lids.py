@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from ...sim import objects as objects_mod
-from ..constants import FINGER_OPEN
+from ..constants import FINGER_HALF_OPEN, FINGER_OPEN
 from ..errors import FailCode, PhysFail
 from ..motion.guards import lowered_empty
 from ..poses.descent import HOVER, open_lid_geoms
@@ -149,7 +149,7 @@ def _hover(rig, i: int, allowed, high: float, yaw: float, mat=None) -> None:
     rig.go([c[0], c[1], high], mat, allowed=allowed)
     turn_to(rig, _hover_yaw(rig, i, allowed, [[c[0], c[1], zz] for zz in np.linspace(high, z, 3)], yaw), allowed,
             exact=True)
-    ph.set_fingers(0.04)
+    ph.set_fingers(FINGER_HALF_OPEN)
     rig.line([c[0], c[1], z], speed=FREE_SPEED, allowed=allowed, step=0.06, mat=ik_mod.down_mat(rig.yaw))
 
 

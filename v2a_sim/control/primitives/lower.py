@@ -9,7 +9,8 @@ import math
 
 import numpy as np
 
-from ..constants import FINGER_OPEN
+from ..constants import FINGER_HALF_OPEN, FINGER_OPEN
+from ..motion.rig import JOINT_SPEED, MIN_MOVE_S
 from ..poses.descent import (
     CHECK_MARGIN,
     CUP_DESCENT,
@@ -41,6 +42,7 @@ from ..poses.tilt import (
 from ..poses.tilt import mat as tilt_mat
 from ..twin import geometry as geo
 from ..twin import ik as ik_mod
+from ..twin.ik import SMOOTH_PEAK
 from ..twin.kinematics import path_hits
 
 
@@ -144,7 +146,7 @@ def lower_at_rim(rig, j: int, avoid) -> dict:
         return (round(min(free, 0.05), 3), -abs(math.cos(a) - (-1.0)))  # clear first, then the robot's side
 
     order = sorted((math.pi + k * math.pi / 4 for k in range(8)), key=score, reverse=True)
-    ph.set_fingers(0.04)
+    ph.set_fingers(FINGER_HALF_OPEN)
     top = c[2] + ph.height[j]
     with open_lid_margin(ph):
         a, yaw = clear_rim(rig, j, avoid, order, np.array(c[:2]), r, top)
@@ -198,7 +200,7 @@ def tilted_rise(rig, allowed, z: float, speed: float) -> None:
         qs.append(r.q)
     dist = float(sum(np.linalg.norm(b[0] - a[0]) for a, b in zip([(p0, None)] + chosen[:-1], chosen)))
     span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
-    for _ in rig.sweep(qs, max(1.5 * dist / speed, 1.5 * span / 6.0, 0.024), allowed):
+    for _ in rig.sweep(qs, max(SMOOTH_PEAK * dist / speed, SMOOTH_PEAK * span / JOINT_SPEED, MIN_MOVE_S), allowed):
         pass
     rig.tick(2, allowed)
     rig.converge(end, allowed, True, 0.003)

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from ..constants import FINGER_HALF_OPEN
 from ..errors import FailCode, PhysFail
 from ..motion.guards import check_held, holding_up, lowered_empty, shatter
 from ..poses.descent import CHECK_MARGIN
@@ -79,7 +80,7 @@ def stiffness(rig) -> dict:
         if pf.min() > 0.2:
             xs.append(float(np.mean(x)))
             fs.append(float(pf.sum(axis=1).mean()) / 2.0)
-    ph.set_fingers(0.04)
+    ph.set_fingers(FINGER_HALF_OPEN)
     rig.tick(15, rig.allowed(i))
     if len(xs) < 3:
         raise PhysFail(FailCode.NOT_SQUEEZABLE, f"the fingers met both sides of object {i} in fewer than 3 of "

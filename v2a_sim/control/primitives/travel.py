@@ -16,10 +16,11 @@ from engine.scene import DIRECTIONS
 from ..constants import STEP, in_workspace
 from ..errors import FailCode, PhysFail
 from ..motion.guards import check_held
-from ..motion.rig import HELD_JOINT_SPEED, HOME, POINT, SWEEP_STEP
+from ..motion.rig import HELD_JOINT_SPEED, HOME, MIN_MOVE_S, POINT, SWEEP_STEP
 from ..poses.held_rise import rise_top
 from ..registry import controller
 from ..twin import ik as ik_mod
+from ..twin.ik import SMOOTH_PEAK
 from .lower import lower_at, tilted_rise
 from .place import lower_held
 from .push import push
@@ -118,7 +119,8 @@ def _turning_sweep(rig, pos, speed: float, allowed) -> bool:
             span = float(np.max(np.sum(np.abs(np.diff(np.asarray(qs), axis=0)), axis=0)))
             rig.notes.append(f"the hand turned {math.degrees(dyaw):+.0f} deg on the way to reach the destination; "
                              f"object {rig.held} turned with it")
-            for _ in rig.sweep(qs, max(1.5 * dist / speed, 1.5 * span / HELD_JOINT_SPEED, 0.024), allowed):
+            duration = max(SMOOTH_PEAK * dist / speed, SMOOTH_PEAK * span / HELD_JOINT_SPEED, MIN_MOVE_S)
+            for _ in rig.sweep(qs, duration, allowed):
                 pass
             rig.yaw = rig.yaw + dyaw
             rig.tick(2, allowed)

@@ -160,6 +160,9 @@ def _span(idx):
     return slice(a, a + len(idx)) if np.array_equal(idx, np.arange(a, a + len(idx))) else idx
 
 
+SMOOTH_PEAK = 1.5  # a smoothstep's peak speed over its mean: a move of d at peak speed v lasts SMOOTH_PEAK * d / v
+
+
 def smooth(s):
     """The smoothstep 3s^2 - 2s^3 (a float or an array of them)."""
     return s * s * (3.0 - 2.0 * s)
