@@ -6,8 +6,9 @@ token deleted, or two neighbours swapped) that the engine rejects must fail
 physically too, except those the engine rejects for a missing ``avoid``
 (a deleted or misplaced avoid token): the controller then does not look for
 that neighbour, and it is touched only when it stands in the hand's way (a
-low tray beside a glass is not); ``v2a compare`` counts those cases.  Tasks in ``control_cases.UNSUPPORTED`` (none now that
-open/close turn the lid physically) would be strict expected failures, so a fix shows up.
+low tray beside a glass is not); ``v2a compare`` counts those cases.  Tasks in
+``control_cases.UNSUPPORTED`` (none now that open/close turn the lid physically) would be strict
+expected failures, so a fix shows up.
 """
 from __future__ import annotations
 

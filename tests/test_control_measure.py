@@ -17,7 +17,8 @@ from v2a_sim.sim import meshes
 
 
 PROCEDURAL = meshes.mode() == "procedural" or meshes.pack_dir() is None
-CASES = [(inst, x, y, yaw) for inst in ("bowl1", "bowl2", "glass5") for x, y, yaw in ((0.35, -0.12, 0.0), (0.55, 0.15, 1.3))]
+CASES = [(inst, x, y, yaw) for inst in ("bowl1", "bowl2", "glass5") for x, y, yaw in ((0.35, -0.12, 0.0), (0.55, 0.15,
+                                                                                                           1.3))]
 CASES[0] = pytest.param(*CASES[0], marks=pytest.mark.xfail(PROCEDURAL, strict=True, reason=(
     "procedural bowl1: the closing pad meets the inner wall first and the slide loses it")))
 
@@ -60,10 +61,27 @@ def test_stiffness_reads_the_stiffer_material_higher(inst, soft, hard):
 
 
 TEST_SCENE_371 = {"objects": [
-    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.2998, 0.0478, 0.0], "orientation": [0.979335, 0.0, 0.0, 0.202247], "bbox": [0.03924, 0.03852, 0.07074], "scale_factor": 0.6, "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
-    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid", "size": "large", "material": "plastic", "colour": "brown", "3d_coords": [0.503, 0.071, 0.0], "orientation": [0.276748, 0.0, 0.0, 0.960943], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6, "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
-    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.4082, -0.1691, 0.0], "orientation": [0.159755, 0.0, 0.0, 0.987157], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.6189, 0.2234, 0.0], "orientation": [0.80116, 0.0, 0.0, 0.598451], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True}]}  # the paper preset's test scene 371 (catalogue v4)
+    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized",
+     "material": "glass", "colour": "transparent", "3d_coords": [0.2998, 0.0478, 0.0],
+     "orientation": [0.979335, 0.0, 0.0, 0.202247], "bbox": [0.03924, 0.03852, 0.07074], "scale_factor": 0.6,
+     "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
+     "pickupable": True},
+    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid",
+     "size": "large", "material": "plastic", "colour": "brown", "3d_coords": [0.503, 0.071, 0.0],
+     "orientation": [0.276748, 0.0, 0.0, 0.960943], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6,
+     "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True,
+     "pickupable": False},
+    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized",
+     "material": "glass", "colour": "transparent", "3d_coords": [0.4082, -0.1691, 0.0],
+     "orientation": [0.159755, 0.0, 0.0, 0.987157], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6,
+     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
+     "pickupable": True},
+    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized",
+     "material": "glass", "colour": "transparent", "3d_coords": [0.6189, 0.2234, 0.0],
+     "orientation": [0.80116, 0.0, 0.0, 0.598451], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6,
+     "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True,
+     "pickupable": True}]}
+    # the paper preset's test scene 371 (catalogue v4)
 
 
 @pytest.mark.slow

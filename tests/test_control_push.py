@@ -17,7 +17,8 @@ from v2a_sim.sim import meshes
 from v2a_sim.sim.sampler import variant_object
 
 # glass3's narrow foot is in the pack's mesh (a procedural glass is a straight cylinder)
-pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None, reason="needs the SHOP-VRB pack's meshes")
+pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None,
+                                 reason="needs the SHOP-VRB pack's meshes")
 
 DIRS = ("left", "right", "front", "behind")
 # one of each shape the catalogue has: tall and narrow (can, glass, thermos, wine glass), a glass
@@ -52,7 +53,8 @@ def test_push_each_direction_on_a_free_table(key):
 
 
 _TIPS_PLASTIC = pytest.mark.xfail(strict=True, reason="the plastic one tips pushed right since light plastic parts "
-                                   "got their material's give (sim.materials.M_REF_KG); it passed with the stiffer contact")
+                                   "got their material's give (sim.materials.M_REF_KG); it passed with the stiffer "
+                                   "contact")
 
 
 @pack_meshes
@@ -128,7 +130,8 @@ class _Fake:
     def __init__(self, height, bbox, roughness):
         from types import SimpleNamespace
         self.height = [height]
-        self.scene = SimpleNamespace(objects=[SimpleNamespace(bbox=list(bbox), aff=SimpleNamespace(roughness=roughness))])
+        self.scene = SimpleNamespace(objects=[SimpleNamespace(bbox=list(bbox),
+                                                              aff=SimpleNamespace(roughness=roughness))])
 
 
 @pack_meshes
@@ -144,7 +147,8 @@ def test_push_a_pan_along_its_handle_straddles_it():
     from v2a_sim.control.verdict.rollout import rollout
     for yaw in (0.0, math.pi / 2):
         ph = new(_scene("pan1", yaw))
-        u = {d: np.asarray(v, float) for d, v in {"front": (1, 0), "behind": (-1, 0), "left": (0, -1), "right": (0, 1)}.items()}
+        u = {d: np.asarray(v, float) for d,
+             v in {"front": (1, 0), "behind": (-1, 0), "left": (0, -1), "right": (0, 1)}.items()}
         along = [d for d in DIRS if push_pose.straddle(ph, 0, ph.obj_pos(0)[:2], u[d], tipping.Z_LOW) is not None]
         assert len(along) == 1, along  # only the push that the handle trails
         for d in DIRS:

@@ -19,7 +19,8 @@ import pytest
 
 from v2a_sim.sim import meshes
 
-pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None, reason="needs the SHOP-VRB pack's meshes")
+pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None,
+                                 reason="needs the SHOP-VRB pack's meshes")
 
 
 def _obj(file, cat, shape, size, mat, colour, xy, q, bbox, weight_g, weight, mov, stackable, base, pick):
@@ -99,11 +100,14 @@ def test_along_yaws_are_the_fingers_along_the_push():
 
 
 KNIFE_SCENE = {"objects": [
-    _obj("coffee_maker1", "coffee_maker", "cylindrical", "large", "plastic", "black", (0.5671, -0.0468), (0.823613, 0.567152),
+    _obj("coffee_maker1", "coffee_maker", "cylindrical", "large", "plastic", "black", (0.5671, -0.0468), (0.823613,
+                                                                                                          0.567152),
          [0.10974, 0.16458, 0.21], 3200, "heavy", "movable", False, False, False),
-    _obj("knife1", "knife", "long and thin shaped", "small", "metal", "metallic", (0.4571, 0.1024), (0.065636, 0.997844),
+    _obj("knife1", "knife", "long and thin shaped", "small", "metal", "metallic", (0.4571, 0.1024), (0.065636,
+                                                                                                     0.997844),
          [0.01794, 0.156, 0.00354], 70, "light", "portable", False, False, True),
-    _obj("blender1", "blender", "irregularly shaped", "large", "plastic", "blue", (0.389, -0.2411), (0.181555, 0.983381),
+    _obj("blender1", "blender", "irregularly shaped", "large", "plastic", "blue", (0.389, -0.2411), (0.181555,
+                                                                                                     0.983381),
          [0.10884, 0.1836, 0.18054], 3000, "heavy", "movable", False, False, False)]}
 
 

@@ -32,7 +32,8 @@ def test_reset_forgets_the_suction_seal():
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None, reason="the case's outcome was recorded with the pack's meshes")
+@pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None,
+                    reason="the case's outcome was recorded with the pack's meshes")
 def test_a_reused_physics_gives_the_fresh_result():
     """test-0004196 of the paper test split: after four other plans of its scene on the same
     Physics (one ends holding a part on the cup) its final state is the fresh one's to the bit
