@@ -7,6 +7,9 @@ corrupted variants of a plan (one token deleted, or two neighbours swapped).
 """
 from __future__ import annotations
 
+import copy
+import json
+import os
 import random
 from functools import cache
 
@@ -66,3 +69,16 @@ def corruptions(rec, task, targets, params, plan) -> list:
         if c and not checker.check(w, list(c), task, targets, params).success:
             out.append(c)
     return out
+
+
+@cache
+def _records() -> dict:
+    with open(os.path.join(os.path.dirname(__file__), "data", "control_scenes.json")) as fh:
+        return json.load(fh)
+
+
+def recorded_scene(name: str):
+    """A scene record the control tests replay (``tests/data/control_scenes.json``, keyed
+    ``test_module.NAME``), a fresh copy each call."""
+    return copy.deepcopy(_records()[name])
+

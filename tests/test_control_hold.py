@@ -17,6 +17,7 @@ pytest.importorskip("mujoco")
 from engine import planner
 from engine.checker import parse_tokens
 from engine.scene import from_record
+from control_cases import recorded_scene
 from engine.world import World
 from test_control_grasp import needs_pack, scene
 from v2a_sim.control.twin.physics import new
@@ -117,32 +118,8 @@ def test_a_small_plastic_glass_stays_between_the_pads_on_the_way():
     assert abs(off[0]) < 0.008 and abs(off[1]) < 0.003  # on the pads (1 cm either side), centred between them
 
 
-VAL_SCENE_168 = {"objects": [  # the paper preset's val scene 168
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical",
-     "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.5174, 0.0841, 0.0],
-     "orientation": [-0.934719, 0.0, 0.0, 0.355388], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6,
-     "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized",
-     "material": "ceramic", "colour": "white", "3d_coords": [0.4245, -0.2112, 0.0],
-     "orientation": [0.848377, 0.0, 0.0, 0.529393], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6,
-     "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True,
-     "pickupable": False},
-    {"file": "spoon1", "name": "spoon", "category": "spoon", "shape": "long and thin shaped", "size": "small",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.6101, -0.0844, 0.0],
-     "orientation": [0.971035, 0.0, 0.0, 0.238939], "bbox": [0.02502, 0.14838, 0.01242], "scale_factor": 0.6,
-     "weight_gt": 90, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": True},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.3256, 0.0107, 0.0],
-     "orientation": [-0.223682, 0.0, 0.0, 0.974662], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6,
-     "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True,
-     "pickupable": True},
-    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "small",
-     "material": "plastic", "colour": "brown", "3d_coords": [0.6567, 0.0002, 0.0],
-     "orientation": [-0.609025, 0.0, 0.0, 0.793151], "bbox": [0.02943, 0.02889, 0.05306], "scale_factor": 0.45,
-     "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
-     "pickupable": True}]}
+# the paper preset's val scene 168
+VAL_SCENE_168 = recorded_scene("test_control_hold.VAL_SCENE_168")
 
 
 @needs_pack  # the grasp yaw that puts joint 7 near its limit is the pack meshes' one
@@ -188,37 +165,8 @@ def test_the_flip_duration_bounds_every_joints_peak_speed():
     assert worst_even > held.FLIP_JOINT_SPEED * 1.2  # spent evenly, the same duration did not bound it
 
 
-TEST_SCENE_117 = {"objects": [  # the paper preset's test scene 117 (scissors 5 sealed 3 cm off its centre)
-    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large",
-     "material": "metal", "colour": "cyan", "3d_coords": [0.5975, 0.2633, 0.0],
-     "orientation": [0.675545, 0.0, 0.0, 0.737319], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6,
-     "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical",
-     "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.4617, 0.0482, 0.0],
-     "orientation": [0.016346, 0.0, 0.0, 0.999866], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6,
-     "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.6112, -0.1528, 0.0],
-     "orientation": [0.995905, 0.0, 0.0, 0.090407], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6,
-     "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True,
-     "pickupable": True},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical",
-     "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3766, -0.1911, 0.0],
-     "orientation": [-0.999728, 0.0, 0.0, 0.023314], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6,
-     "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small",
-     "material": "metal", "colour": "black", "3d_coords": [0.4265, 0.3201, 0.0],
-     "orientation": [-0.998425, 0.0, 0.0, 0.056101], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small",
-     "material": "metal", "colour": "black", "3d_coords": [0.3146, 0.1001, 0.0],
-     "orientation": [0.938265, 0.0, 0.0, 0.345916], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False}]}
+# the paper preset's test scene 117 (scissors 5 sealed 3 cm off its centre)
+TEST_SCENE_117 = recorded_scene("test_control_hold.TEST_SCENE_117")
 
 
 @pytest.mark.slow
@@ -232,22 +180,7 @@ def test_scissors_sealed_off_centre_stay_on_the_cup_in_a_flip():
     assert out["steps"][-1]["least_up"] < -0.9
 
 
-TEST_SCENE_577 = {"objects": [
-    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.4771, -0.32, 0.0],
-     "orientation": [-0.659688, 0.0, 0.0, 0.75154], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
-     "pickupable": True},
-    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized",
-     "material": "ceramic", "colour": "white", "3d_coords": [0.5926, 0.0002, 0.0],
-     "orientation": [-0.567808, 0.0, 0.0, 0.823161], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6,
-     "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True,
-     "pickupable": False},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical",
-     "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3697, -0.0953, 0.0],
-     "orientation": [0.962219, 0.0, 0.0, 0.272278], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6,
-     "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False}]}
+TEST_SCENE_577 = recorded_scene("test_control_hold.TEST_SCENE_577")
     # the paper preset's test scene 577 (catalogue v4)
 
 
@@ -261,26 +194,7 @@ def test_a_flip_keeps_the_wrist_a_margin_off_a_tall_neighbour():
     assert out["physical"]["success"], out["physical"]
 
 
-TEST_SCENE_720 = {"objects": [
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large", "material": "metal",
-     "colour": "metallic", "3d_coords": [0.5555, -0.021, 0.0], "orientation": [0.546942, 0.0, 0.0, 0.837171],
-     "bbox": [0.20418, 0.16488, 0.11076], "scale_factor": 0.6, "weight_gt": 1100, "weight": "heavy",
-     "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small",
-     "material": "metal", "colour": "black", "3d_coords": [0.6307, -0.2641, 0.0],
-     "orientation": [0.235294, 0.0, 0.0, 0.971924], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical",
-     "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3597, -0.2268, 0.0],
-     "orientation": [0.096579, 0.0, 0.0, 0.995325], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6,
-     "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.4226, 0.221, 0.0],
-     "orientation": [0.963479, 0.0, 0.0, 0.267784], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45,
-     "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False}]}
+TEST_SCENE_720 = recorded_scene("test_control_hold.TEST_SCENE_720")
     # the paper preset's test scene 720 (catalogue v4)
 
 

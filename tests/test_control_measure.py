@@ -9,6 +9,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+from control_cases import recorded_scene
 from test_control_grasp import run_plan, scene
 
 from v2a_sim.control.twin.physics import new
@@ -60,27 +61,7 @@ def test_stiffness_reads_the_stiffer_material_higher(inst, soft, hard):
     assert 0 < got[0] < got[1], got
 
 
-TEST_SCENE_371 = {"objects": [
-    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.2998, 0.0478, 0.0],
-     "orientation": [0.979335, 0.0, 0.0, 0.202247], "bbox": [0.03924, 0.03852, 0.07074], "scale_factor": 0.6,
-     "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
-     "pickupable": True},
-    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid",
-     "size": "large", "material": "plastic", "colour": "brown", "3d_coords": [0.503, 0.071, 0.0],
-     "orientation": [0.276748, 0.0, 0.0, 0.960943], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6,
-     "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True,
-     "pickupable": False},
-    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.4082, -0.1691, 0.0],
-     "orientation": [0.159755, 0.0, 0.0, 0.987157], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
-     "pickupable": True},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.6189, 0.2234, 0.0],
-     "orientation": [0.80116, 0.0, 0.0, 0.598451], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6,
-     "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True,
-     "pickupable": True}]}
+TEST_SCENE_371 = recorded_scene("test_control_measure.TEST_SCENE_371")
     # the paper preset's test scene 371 (catalogue v4)
 
 

@@ -15,6 +15,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+from control_cases import recorded_scene
 from engine import planner
 from engine.scene import from_record
 from engine.world import World
@@ -120,31 +121,8 @@ def test_a_held_descent_stops_without_pressing_the_support():
 
 
 
-VAL_SCENE_29 = {"objects": [  # the paper preset's val scene 29 (v2a generate --preset paper --seed 0)
-    {"file": "knife1", "name": "knife", "category": "knife", "shape": "long and thin shaped", "size": "small",
-     "material": "plastic", "colour": "white", "3d_coords": [0.3978, -0.1285, 0.0],
-     "orientation": [0.51625, 0.0, 0.0, 0.856438], "bbox": [0.01794, 0.156, 0.00354], "scale_factor": 0.6,
-     "weight_gt": 70, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": True},
-    {"file": "mug1", "name": "mug", "category": "mug", "shape": "cylindrical", "size": "small", "material": "ceramic",
-     "colour": "purple", "3d_coords": [0.459, -0.2274, 0.0], "orientation": [0.899494, 0.0, 0.0, 0.436933],
-     "bbox": [0.05976, 0.04203, 0.05224], "scale_factor": 0.45, "weight_gt": 140, "weight": "medium-weight",
-     "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
-    {"file": "fork1", "name": "fork", "category": "fork", "shape": "long and thin shaped", "size": "small",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.6234, -0.3052, 0.0],
-     "orientation": [-0.564464, 0.0, 0.0, 0.825458], "bbox": [0.01716, 0.156, 0.00744], "scale_factor": 0.6,
-     "weight_gt": 70, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": True},
-    {"file": "baking_tray1", "name": "baking tray", "category": "baking_tray", "shape": "flat", "size": "large",
-     "material": "metal", "colour": "gray", "3d_coords": [0.549, 0.1915, 0.0],
-     "orientation": [-0.237364, 0.0, 0.0, 0.971421], "bbox": [0.20862, 0.1395, 0.0111], "scale_factor": 0.6,
-     "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True,
-     "pickupable": False},
-    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large",
-     "material": "metal", "colour": "blue", "3d_coords": [0.5895, -0.0058, 0.0],
-     "orientation": [0.97549, 0.0, 0.0, 0.220046], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6,
-     "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False}]}
+# the paper preset's val scene 29 (v2a generate --preset paper --seed 0)
+VAL_SCENE_29 = recorded_scene("test_control_place.VAL_SCENE_29")
 
 
 @pytest.mark.slow
@@ -163,32 +141,8 @@ def test_a_ceramic_mug_lowered_into_a_deep_kettle_lands_whole():
     assert not any(e[0] == "shattered" for e in out["facts"]["events"])
 
 
-VAL_SCENE_95 = {"objects": [  # the paper preset's val scene 95
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.6097, -0.0944, 0.0],
-     "orientation": [0.703113, 0.0, 0.0, 0.711078], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45,
-     "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized",
-     "material": "glass", "colour": "transparent", "3d_coords": [0.5837, 0.235, 0.0],
-     "orientation": [0.986635, 0.0, 0.0, 0.162946], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6,
-     "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True,
-     "pickupable": True},
-    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid",
-     "size": "large", "material": "plastic", "colour": "blue", "3d_coords": [0.3964, -0.1844, 0.0],
-     "orientation": [-0.920885, 0.0, 0.0, 0.389834], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6,
-     "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True,
-     "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small",
-     "material": "metal", "colour": "black", "3d_coords": [0.5762, 0.0799, 0.0],
-     "orientation": [-0.959275, 0.0, 0.0, 0.282474], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "bowl2", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized",
-     "material": "ceramic", "colour": "white", "3d_coords": [0.3651, 0.1167, 0.0],
-     "orientation": [0.844758, 0.0, 0.0, 0.535148], "bbox": [0.099, 0.099, 0.0564], "scale_factor": 0.6,
-     "weight_gt": 300, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True,
-     "pickupable": True}]}
+# the paper preset's val scene 95
+VAL_SCENE_95 = recorded_scene("test_control_place.VAL_SCENE_95")
 
 
 @pytest.mark.slow
@@ -206,22 +160,8 @@ def test_a_bowl_pinched_by_its_rim_goes_into_a_pot_whole():
     assert not any(e[0] == "shattered" for e in out["facts"]["events"])
 
 
-VAL_SCENE_180 = {"objects": [  # the paper preset's val scene 180: two kettles 4 cm apart
-    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large",
-     "material": "metal", "colour": "brown", "3d_coords": [0.4659, -0.0158, 0.0],
-     "orientation": [0.641722, 0.0, 0.0, 0.766937], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6,
-     "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large",
-     "material": "metal", "colour": "red", "3d_coords": [0.579, -0.1696, 0.0],
-     "orientation": [-0.895577, 0.0, 0.0, 0.444907], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6,
-     "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "soda_can", "name": "soda can", "category": "soda_can", "shape": "cylindrical", "size": "medium-sized",
-     "material": "metal", "colour": "green", "3d_coords": [0.2965, 0.1444, 0.0],
-     "orientation": [-0.382571, 0.0, 0.0, 0.923926], "bbox": [0.04752, 0.0474, 0.08298], "scale_factor": 0.6,
-     "weight_gt": 200, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False,
-     "pickupable": True}]}
+# the paper preset's val scene 180: two kettles 4 cm apart
+VAL_SCENE_180 = recorded_scene("test_control_place.VAL_SCENE_180")
 
 
 @pytest.mark.slow

@@ -10,48 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from control_cases import recorded_scene
 
 from v2a_sim.sim import meshes
 
 pack_meshes = pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None,
                                  reason="needs the SHOP-VRB pack's meshes")
 
-SCENES = {405: [
-    {"file": "toaster1", "name": "toaster", "category": "toaster", "shape": "cuboid", "size": "large",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.3075, -0.1623, 0.0],
-     "orientation": [0.695903, 0.0, 0.0, 0.718135], "bbox": [0.19746, 0.10884, 0.1122], "scale_factor": 0.6,
-     "weight_gt": 3800, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized",
-     "material": "ceramic", "colour": "white", "3d_coords": [0.4758, -0.1244, 0.0],
-     "orientation": [-0.114399, 0.0, 0.0, 0.993435], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6,
-     "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True,
-     "pickupable": False},
-    {"file": "toaster1", "name": "toaster", "category": "toaster", "shape": "cuboid", "size": "large",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.4319, 0.1089, 0.0],
-     "orientation": [-0.844007, 0.0, 0.0, 0.536332], "bbox": [0.19746, 0.10884, 0.1122], "scale_factor": 0.6,
-     "weight_gt": 3800, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small",
-     "material": "metal", "colour": "black", "3d_coords": [0.6081, 0.0536, 0.0],
-     "orientation": [0.901597, 0.0, 0.0, 0.432578], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6,
-     "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False}],
-    46: [
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.3815, -0.1321, 0.0],
-     "orientation": [0.43182, 0.0, 0.0, 0.90196], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45,
-     "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": False},
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large", "material": "metal",
-     "colour": "metallic", "3d_coords": [0.5486, -0.2185, 0.0], "orientation": [-0.392542, 0.0, 0.0, 0.919734],
-     "bbox": [0.20418, 0.16488, 0.11076], "scale_factor": 0.6, "weight_gt": 1100, "weight": "heavy",
-     "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "fork1", "name": "fork", "category": "fork", "shape": "long and thin shaped", "size": "small",
-     "material": "metal", "colour": "metallic", "3d_coords": [0.4505, 0.1688, 0.0],
-     "orientation": [0.970177, 0.0, 0.0, 0.242398], "bbox": [0.01716, 0.156, 0.00744], "scale_factor": 0.6,
-     "weight_gt": 70, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False,
-     "pickupable": True}]}
+SCENES = {int(k): v for k, v in recorded_scene("test_control_push_pose.SCENES").items()}
 
 CASES = [("plate_front_of_toaster", 405, [1, 3], "push_towards", "move::1 avoid::0 move::down avoid::0 move::front"),
          ("pan_behind_beside_a_pan", 46, [0], "push_dir", "move::0 avoid::1 move::down avoid::1 move::behind")]
@@ -93,37 +59,7 @@ def test_check_margin_counts_near_misses_and_is_restored():
 # val scenes where the clearest yaw was 45 degrees off square to the push, outside the friction cone
 # (atan mu, 19 deg for metal): pot1 slid 4.4 cm aside along the slanted fingers pushed behind, kettle1
 # 4.0 cm pushed left; a yaw within the cone is tried first through every centred and side way in.
-CONE_SCENES = {76: [
-    {'file': 'spoon1', 'name': 'spoon', 'category': 'spoon', 'shape': 'long and thin shaped', 'size': 'small',
-     'material': 'metal', 'colour': 'metallic', '3d_coords': [0.5159, -0.1057, 0.0],
-     'orientation': [-0.016672, 0.0, 0.0, 0.999861], 'bbox': [0.02502, 0.14838, 0.01242], 'scale_factor': 0.6,
-     'weight_gt': 90, 'weight': 'light', 'movability': 'portable', 'stackable': False, 'stack_base': False,
-     'pickupable': True},
-    {'file': 'pot1', 'name': 'pot', 'category': 'pot', 'shape': 'cylindrical', 'size': 'large', 'material': 'metal',
-     'colour': 'metallic', '3d_coords': [0.5656, 0.1575, 0.0], 'orientation': [0.957049, 0.0, 0.0, 0.289925],
-     'bbox': [0.20418, 0.16488, 0.11076], 'scale_factor': 0.6, 'weight_gt': 1100, 'weight': 'heavy',
-     'movability': 'portable', 'stackable': False, 'stack_base': False, 'pickupable': False},
-    {'file': 'spoon1', 'name': 'spoon', 'category': 'spoon', 'shape': 'long and thin shaped', 'size': 'small',
-     'material': 'metal', 'colour': 'metallic', '3d_coords': [0.5776, -0.0158, 0.0],
-     'orientation': [-0.988156, 0.0, 0.0, 0.15345], 'bbox': [0.02502, 0.14838, 0.01242], 'scale_factor': 0.6,
-     'weight_gt': 90, 'weight': 'light', 'movability': 'portable', 'stackable': False, 'stack_base': False,
-     'pickupable': True}],
-    111: [
-    {'file': 'kettle1', 'name': 'kettle', 'category': 'kettle', 'shape': 'irregularly shaped', 'size': 'large',
-     'material': 'metal', 'colour': 'brown', '3d_coords': [0.365, -0.1068, 0.0],
-     'orientation': [-0.796832, 0.0, 0.0, 0.604201], 'bbox': [0.14844, 0.13248, 0.15306], 'scale_factor': 0.6,
-     'weight_gt': 2400, 'weight': 'heavy', 'movability': 'movable', 'stackable': False, 'stack_base': False,
-     'pickupable': False},
-    {'file': 'pan1', 'name': 'pan', 'category': 'pan', 'shape': 'irregularly shaped', 'size': 'large',
-     'material': 'metal', 'colour': 'black', '3d_coords': [0.5049, 0.1678, 0.0],
-     'orientation': [-0.141266, 0.0, 0.0, 0.989972], 'bbox': [0.30738, 0.16806, 0.03192], 'scale_factor': 0.6,
-     'weight_gt': 2900, 'weight': 'heavy', 'movability': 'portable', 'stackable': False, 'stack_base': True,
-     'pickupable': False},
-    {'file': 'kettle1', 'name': 'kettle', 'category': 'kettle', 'shape': 'irregularly shaped', 'size': 'large',
-     'material': 'metal', 'colour': 'purple', '3d_coords': [0.5867, -0.0779, 0.0],
-     'orientation': [-0.517657, 0.0, 0.0, 0.855588], 'bbox': [0.14844, 0.13248, 0.15306], 'scale_factor': 0.6,
-     'weight_gt': 2400, 'weight': 'heavy', 'movability': 'movable', 'stackable': False, 'stack_base': False,
-     'pickupable': False}]}
+CONE_SCENES = {int(k): v for k, v in recorded_scene("test_control_push_pose.CONE_SCENES").items()}
 CONE_CASES = [("pot_behind", 76, [1], "move::1 avoid::2 move::down avoid::2 move::behind"),
               ("kettle_left", 111, [2], "move::2 move::down move::left")]
 
