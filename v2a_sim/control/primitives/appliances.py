@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 
+from ...sim import objects as objects_mod
 from ..errors import FailCode, PhysFail
 from ..motion.guards import lowered_empty
 from ..poses.descent import open_lid_geoms
@@ -32,9 +34,6 @@ def spill(rig, i: int) -> None:
 
 
 def set_liquid(rig, i: int, fraction: float) -> None:
-    import mujoco
-
-    from v2a_sim.sim import objects as objects_mod
     ph = rig.ph
     objects_mod.set_fill(ph.model, ph.twin.objects[i], fraction)
     mujoco.mj_setConst(ph.model, ph.scratch)
@@ -47,7 +46,6 @@ def press_button(rig, _=None) -> dict:
     b = ph.twin.objects[i].button_slide
     if not b:
         raise PhysFail(FailCode.NOT_POWERED, f"object {i} has no button to press")
-    from v2a_sim.sim import objects as objects_mod
     bpos = ph.data.xpos[ph.model.body(b[:-len("_slide")]).id].copy()
     ph.set_fingers(0.0)
     top = bpos[2] + 0.010

@@ -3,8 +3,12 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 
+from engine import geometry as eg
+
+from ...sim import objects as objects_mod
 from ..constants import CLEARANCE, FINGER_SPAN, MIN_SQUEEZE_H
 
 HAND_HALF_LEN = 0.10  # the hand body reaches 10 cm each way along the finger axis
@@ -34,7 +38,6 @@ def footprint_gap(ph, i: int, j: int) -> float:
 def engine_gap(ph, i: int, j: int) -> float:
     """The engine's footprint gap between i and j (its yaw-turned bounding rectangles,
     engine.geometry) where the twin has them now: the gap its clearance rule reads."""
-    from engine import geometry as eg
     a, b = (eg.rect_footprint(*map(float, ph.obj_pos(k)[:2]), ph.obj_yaw(k), *ph.scene.objects[k].bbox[:2])
             for k in (i, j))
     return float(eg.fp_gap(a, b))
@@ -125,7 +128,6 @@ def approach_yaws(ph, i: int, avoid) -> list:
 
 def cavity(ph, j: int) -> tuple:
     """(centre xy, inner radius, floor z, rim z) of container j from its pose and affordances."""
-    from v2a_sim.sim import objects as objects_mod
     o = ph.scene.objects[j]
     p = ph.obj_pos(j)
     a = o.aff
@@ -138,7 +140,6 @@ def cavity(ph, j: int) -> tuple:
 
 def ray_down(ph, xy, top: float = 0.6):
     """(object index or -1, hit height) of a vertical ray onto the scene's collision geoms at xy."""
-    import mujoco
     gid = np.zeros(1, dtype=np.int32)
     groups = np.array([0, 0, 0, 1, 0, 0], dtype=np.uint8)  # collision geoms only (group 3)
     arm_root = ph.model.body("link0").id
@@ -263,7 +264,6 @@ def far_at_rest(ph, j: int, k: int) -> bool:
     footprints put them beyond the clearance: the engine's primitives never moved them, so its
     clearance rule still reads them there.  A kettle twisted 2.3 degrees by the lever press of its
     own open read 4.3 -> 3.9 cm from the mug beside it, was no longer looked for, and was met."""
-    from engine import geometry as eg
     rects = []
     for i in (j, k):
         o = ph.scene.objects[i]

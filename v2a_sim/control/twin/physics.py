@@ -16,6 +16,7 @@ import math
 import mujoco
 import numpy as np
 
+from v2a_sim.sim import objects as objects_mod
 from v2a_sim.sim import scene as scene_mod
 from v2a_sim.sim import suction
 
@@ -76,7 +77,6 @@ class Physics(Contacts):
 
     def reset(self) -> None:
         """Home keyframe; run-time model edits (finger force, liquid) undone."""
-        from v2a_sim.sim import objects as objects_mod
         m, d = self.model, self.data
         m.actuator_forcerange[self.finger_act] = self.finger_force0
         self.set_arm_stiffness(1.0)
