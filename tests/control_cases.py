@@ -7,8 +7,11 @@ corrupted variants of a plan (one token deleted, or two neighbours swapped).
 """
 from __future__ import annotations
 
+import copy
+import json
+import os
 import random
-from functools import lru_cache
+from functools import cache
 
 from engine import checker, planner, tasks
 from engine.scene import from_record
@@ -39,7 +42,7 @@ def _targets(t, n):
     return [(i, j) for i in range(n) for j in range(n) if i != j]
 
 
-@lru_cache(maxsize=None)
+@cache
 def case(task: str, seed0: int | None = None) -> tuple:
     """(scene record, targets, params, plan) of a valid instance of ``task``."""
     t = tasks.get(task)
@@ -66,3 +69,16 @@ def corruptions(rec, task, targets, params, plan) -> list:
         if c and not checker.check(w, list(c), task, targets, params).success:
             out.append(c)
     return out
+
+
+@cache
+def _records() -> dict:
+    with open(os.path.join(os.path.dirname(__file__), "data", "control_scenes.json")) as fh:
+        return json.load(fh)
+
+
+def recorded_scene(name: str):
+    """A scene record the control tests replay (``tests/data/control_scenes.json``, keyed
+    ``test_module.NAME``), a fresh copy each call."""
+    return copy.deepcopy(_records()[name])
+

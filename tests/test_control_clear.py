@@ -1,4 +1,4 @@
-"""The lowering keeps off what the engine says it must not touch (v2a_sim/control/moves.py).
+"""The lowering keeps off what the engine says it must not touch (v2a_sim/control/primitives/lower.py).
 
 The engine's rule: a neighbour farther than the 4 cm clearance from the object
 the hand lowers at is never touched, whatever the plan lists in ``avoid``.  The
@@ -23,12 +23,12 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from engine import catalogue, checker  # noqa: E402
-from engine.scene import from_record  # noqa: E402
-from engine.world import World  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.rollout import physical  # noqa: E402
-from v2a_sim.dataset.scenes import make_object  # noqa: E402
+from engine import catalogue, checker
+from engine.scene import from_record
+from engine.world import World
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import physical
+from v2a_sim.dataset.scenes import make_object
 
 CAT = catalogue.load()
 TARGETS = ["mug1", "mug2", "soda_can", "thermos1", "glass2", "wine_glass1"]

@@ -14,16 +14,17 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from engine import planner  # noqa: E402
-from engine.checker import parse_tokens  # noqa: E402
-from engine.scene import from_record  # noqa: E402
-from engine.world import World  # noqa: E402
-from test_control_grasp import needs_pack, scene  # noqa: E402
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.control.physics_setup import FINGER_CLOSE  # noqa: E402
-from v2a_sim.control.registry import CONTROLLERS  # noqa: E402
-from v2a_sim.control.rig import PhysFail  # noqa: E402
-from v2a_sim.control.rollout import execute, rollout  # noqa: E402
+from engine import planner
+from engine.checker import parse_tokens
+from engine.scene import from_record
+from control_cases import recorded_scene
+from engine.world import World
+from test_control_grasp import needs_pack, scene
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.twin.setup import FINGER_CLOSE
+from v2a_sim.control.primitives import CONTROLLERS
+from v2a_sim.control.errors import PhysFail
+from v2a_sim.control.verdict.rollout import execute, rollout
 
 # (instance, variant seed): one per liftable category, fingers (soft, hard, rim) and suction
 HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can", 0), ("thermos1", 0),
@@ -32,7 +33,7 @@ HELD = [("bowl2", 0), ("glass1", 0), ("wine_glass1", 0), ("mug1", 0), ("soda_can
         ("glass3", 0),  # a plastic glass in a hard grip: it crept to the pad edge under per-tick servo steps
         ("pan2", 0)]  # 1.6 kg on the 24 mm cup: it peeled off when tilted under per-tick servo steps
 # the pack's glass bowl1 held by its rim pivoted in an 18 N pinch when inverted (a strict known
-# failure until the soft rim pinch went to hands.RIM_SOFT_N)
+# failure until the soft rim pinch went to grip.RIM_SOFT_N)
 KNOWN = [("bowl1", 0)]
 
 
@@ -109,7 +110,7 @@ def test_a_small_plastic_glass_stays_between_the_pads_on_the_way():
     rec = scene(("glass3", 0.272, 0.2113, -2.55, "small"), ("chopping_board1", 0.5208, 0.2239, 0.19, "small"))
     rec["objects"][0]["material"] = "plastic"
     ph = new(rec)
-    toks = "move::0 move::down grasp::hard move::up move::1".split()
+    toks = ["move::0", "move::down", "grasp::hard", "move::up", "move::1"]
     rig, steps, fail, _ = execute(ph, parse_tokens(toks, ph.n), toks)
     assert fail is None, steps[-1]
     assert rig.held_now(0)
@@ -117,12 +118,8 @@ def test_a_small_plastic_glass_stays_between_the_pads_on_the_way():
     assert abs(off[0]) < 0.008 and abs(off[1]) < 0.003  # on the pads (1 cm either side), centred between them
 
 
-VAL_SCENE_168 = {"objects": [  # the paper preset's val scene 168
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.5174, 0.0841, 0.0], "orientation": [-0.934719, 0.0, 0.0, 0.355388], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized", "material": "ceramic", "colour": "white", "3d_coords": [0.4245, -0.2112, 0.0], "orientation": [0.848377, 0.0, 0.0, 0.529393], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6, "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
-    {"file": "spoon1", "name": "spoon", "category": "spoon", "shape": "long and thin shaped", "size": "small", "material": "metal", "colour": "metallic", "3d_coords": [0.6101, -0.0844, 0.0], "orientation": [0.971035, 0.0, 0.0, 0.238939], "bbox": [0.02502, 0.14838, 0.01242], "scale_factor": 0.6, "weight_gt": 90, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": True},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.3256, 0.0107, 0.0], "orientation": [-0.223682, 0.0, 0.0, 0.974662], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True},
-    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "small", "material": "plastic", "colour": "brown", "3d_coords": [0.6567, 0.0002, 0.0], "orientation": [-0.609025, 0.0, 0.0, 0.793151], "bbox": [0.02943, 0.02889, 0.05306], "scale_factor": 0.45, "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True}]}
+# the paper preset's val scene 168
+VAL_SCENE_168 = recorded_scene("test_control_hold.VAL_SCENE_168")
 
 
 @needs_pack  # the grasp yaw that puts joint 7 near its limit is the pack meshes' one
@@ -130,10 +127,10 @@ VAL_SCENE_168 = {"objects": [  # the paper preset's val scene 168
 def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
     """Val scene 168: glass3 taken at yaw 1.83 (joint 7 at -2.54) and carried over plate1 at
     x 0.47, y -0.17, where that yaw needs joint 7 beyond its -2.90 limit (a strict ``unreachable``
-    before ``moves._turning_sweep``).  The hand turns half a turn on the way, in one sweep, and the
+    before ``travel.move_to``).  The hand turns half a turn on the way, in one sweep, and the
     glass arrives centred between the pads and is stacked on the plate."""
     ph = new(VAL_SCENE_168)
-    toks = "move::4 move::down grasp::hard move::up move::1 move::down release".split()
+    toks = ["move::4", "move::down", "grasp::hard", "move::up", "move::1", "move::down", "release"]
     out = rollout(ph, "stack", [4, 1], {}, toks)
     assert out["physical"]["success"], out["physical"]
     assert any("turned" in n for n in out["steps"][4]["notes"]), out["steps"][4]  # the turn was needed
@@ -141,14 +138,14 @@ def test_a_held_glass_is_carried_where_its_grasp_yaw_is_out_of_reach():
 
 
 def test_the_flip_duration_bounds_every_joints_peak_speed():
-    """``held._half_turn_s`` with the flip's ``by_travel`` sweep (``rig.sweep_path``, the sweep's own
+    """``held.half_turn_s`` with the flip's ``by_travel`` sweep (``rig.sweep_path``, the sweep's own
     interpolation) peaks at most FLIP_JOINT_SPEED on every joint of random paths where one segment
     carries most of a joint's travel; the same duration spent evenly on the segments (the old sweep)
     outruns it (joint 5 at 5-7 rad/s flung scissors off the cup, test-0001120)."""
     import numpy as np
 
-    from v2a_sim.control import held
-    from v2a_sim.control.ik import sweep_path
+    from v2a_sim.control.primitives import held
+    from v2a_sim.control.twin.ik import sweep_path
 
     class _Rig:
         grip = "attach"
@@ -158,7 +155,7 @@ def test_the_flip_duration_bounds_every_joints_peak_speed():
         steps = rng.uniform(0.0, 0.3, size=(6, 7))
         steps[rng.integers(6), rng.integers(7)] = rng.uniform(0.5, 1.5)  # one long segment
         qs = np.vstack([np.zeros(7), np.cumsum(steps, axis=0)])
-        dur, n = held._half_turn_s(_Rig, qs), 20000
+        dur, n = held.half_turn_s(_Rig, qs), 20000
         for by_travel in (True, False):
             peak = float(np.max(np.abs(np.diff(sweep_path(qs, n, by_travel)[:n + 1], axis=0)))) / (dur / n)
             if by_travel:
@@ -168,30 +165,23 @@ def test_the_flip_duration_bounds_every_joints_peak_speed():
     assert worst_even > held.FLIP_JOINT_SPEED * 1.2  # spent evenly, the same duration did not bound it
 
 
-TEST_SCENE_117 = {"objects": [  # the paper preset's test scene 117 (scissors 5 sealed 3 cm off its centre)
-    {"file": "kettle1", "name": "kettle", "category": "kettle", "shape": "irregularly shaped", "size": "large", "material": "metal", "colour": "cyan", "3d_coords": [0.5975, 0.2633, 0.0], "orientation": [0.675545, 0.0, 0.0, 0.737319], "bbox": [0.14844, 0.13248, 0.15306], "scale_factor": 0.6, "weight_gt": 2400, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.4617, 0.0482, 0.0], "orientation": [0.016346, 0.0, 0.0, 0.999866], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.6112, -0.1528, 0.0], "orientation": [0.995905, 0.0, 0.0, 0.090407], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3766, -0.1911, 0.0], "orientation": [-0.999728, 0.0, 0.0, 0.023314], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.4265, 0.3201, 0.0], "orientation": [-0.998425, 0.0, 0.0, 0.056101], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.3146, 0.1001, 0.0], "orientation": [0.938265, 0.0, 0.0, 0.345916], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}]}
+# the paper preset's test scene 117 (scissors 5 sealed 3 cm off its centre)
+TEST_SCENE_117 = recorded_scene("test_control_hold.TEST_SCENE_117")
 
 
 @pytest.mark.slow
 def test_scissors_sealed_off_centre_stay_on_the_cup_in_a_flip():
     """Test scene 117: scissors sealed 3 cm off their centre of mass (the flat spot a clear yaw
     allows); the half turn's wrist swings joint 5 1.03 rad in its last 30 degrees, which at the
-    span-only duration ran at 5-7 rad/s and flung them off (a strict ``slip`` before
-    ``held._segment_peak``)."""
+    span-only duration ran at 5-7 rad/s and flung them off (a strict ``slip`` before the duration
+    counted the sweep's peak joint speed, ``held.half_turn_s``)."""
     out = rollout(new(TEST_SCENE_117), "check_other_side", [5], {}, "move::5 move::down grasp::attach move::up flip")
     assert out["physical"]["success"], out["physical"]
     assert out["steps"][-1]["least_up"] < -0.9
 
 
-TEST_SCENE_577 = {"objects": [
-    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.4771, -0.32, 0.0], "orientation": [-0.659688, 0.0, 0.0, 0.75154], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
-    {"file": "plate1", "name": "plate", "category": "plate", "shape": "flat", "size": "medium-sized", "material": "ceramic", "colour": "white", "3d_coords": [0.5926, 0.0002, 0.0], "orientation": [-0.567808, 0.0, 0.0, 0.823161], "bbox": [0.14664, 0.14676, 0.01446], "scale_factor": 0.6, "weight_gt": 480, "weight": "medium-weight", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3697, -0.0953, 0.0], "orientation": [0.962219, 0.0, 0.0, 0.272278], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False}]}  # the paper preset's test scene 577 (catalogue v4)
+TEST_SCENE_577 = recorded_scene("test_control_hold.TEST_SCENE_577")
+    # the paper preset's test scene 577 (catalogue v4)
 
 
 @pytest.mark.slow
@@ -199,16 +189,13 @@ def test_a_flip_keeps_the_wrist_a_margin_off_a_tall_neighbour():
     """Test scene 577: glass2 flipped 25 cm from coffee_maker1's centre.  The first reachable pose
     passed the kinematic check with no margin, and the inverted wrist (link6), a little off its
     checked path, met the coffee maker's top (a strict ``touched`` before ``held.FLIP_MARGIN``)."""
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.verdict.rollout import rollout
     out = rollout(new(TEST_SCENE_577), "empty", [0], {}, "move::0 move::down grasp::soft move::up flip")
     assert out["physical"]["success"], out["physical"]
 
 
-TEST_SCENE_720 = {"objects": [
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "large", "material": "metal", "colour": "metallic", "3d_coords": [0.5555, -0.021, 0.0], "orientation": [0.546942, 0.0, 0.0, 0.837171], "bbox": [0.20418, 0.16488, 0.11076], "scale_factor": 0.6, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "scissors1", "name": "scissors", "category": "scissors", "shape": "irregularly shaped", "size": "small", "material": "metal", "colour": "black", "3d_coords": [0.6307, -0.2641, 0.0], "orientation": [0.235294, 0.0, 0.0, 0.971924], "bbox": [0.09006, 0.03324, 0.00396], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "coffee_maker1", "name": "coffee maker", "category": "coffee_maker", "shape": "cylindrical", "size": "large", "material": "plastic", "colour": "black", "3d_coords": [0.3597, -0.2268, 0.0], "orientation": [0.096579, 0.0, 0.0, 0.995325], "bbox": [0.10974, 0.16458, 0.21], "scale_factor": 0.6, "weight_gt": 3200, "weight": "heavy", "movability": "movable", "stackable": False, "stack_base": False, "pickupable": False},
-    {"file": "pot1", "name": "pot", "category": "pot", "shape": "cylindrical", "size": "medium-sized", "material": "metal", "colour": "metallic", "3d_coords": [0.4226, 0.221, 0.0], "orientation": [0.963479, 0.0, 0.0, 0.267784], "bbox": [0.15313, 0.12366, 0.08307], "scale_factor": 0.45, "weight_gt": 1100, "weight": "heavy", "movability": "portable", "stackable": False, "stack_base": False, "pickupable": False}]}  # the paper preset's test scene 720 (catalogue v4)
+TEST_SCENE_720 = recorded_scene("test_control_hold.TEST_SCENE_720")
+    # the paper preset's test scene 720 (catalogue v4)
 
 
 @pytest.mark.slow
@@ -218,7 +205,7 @@ def test_a_carried_step_is_bounded_at_the_hands_point_and_reached_leaning():
     at the tcp, and out of the pointing-down hand's reach at travel height (a strict ``out_of_reach``,
     then ``unreachable``).  Read at the hand's commanded point and reached with the hand leaning,
     the step is done; a second step front leaves the workspace physically as symbolically."""
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.verdict.rollout import rollout
     plan = "move::1 move::down grasp::attach move::up move::front"
     out = rollout(new(TEST_SCENE_720), "pick_up_move_dir", [1], {"direction": "front"}, plan)
     assert out["physical"]["success"], out["physical"]

@@ -9,15 +9,17 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from test_control_grasp import _run, scene  # noqa: E402
+from control_cases import recorded_scene
+from test_control_grasp import run_plan, scene
 
-from v2a_sim.control.physics import new  # noqa: E402
-from v2a_sim.sim import meshes  # noqa: E402
+from v2a_sim.control.twin.physics import new
+from v2a_sim.sim import meshes
 
 
 
 PROCEDURAL = meshes.mode() == "procedural" or meshes.pack_dir() is None
-CASES = [(inst, x, y, yaw) for inst in ("bowl1", "bowl2", "glass5") for x, y, yaw in ((0.35, -0.12, 0.0), (0.55, 0.15, 1.3))]
+CASES = [(inst, x, y, yaw) for inst in ("bowl1", "bowl2", "glass5") for x, y, yaw in ((0.35, -0.12, 0.0), (0.55, 0.15,
+                                                                                                           1.3))]
 CASES[0] = pytest.param(*CASES[0], marks=pytest.mark.xfail(PROCEDURAL, strict=True, reason=(
     "procedural bowl1: the closing pad meets the inner wall first and the slide loses it")))
 
@@ -28,7 +30,7 @@ def test_roughness_inside_an_open_container_reads_its_friction(inst, x, y, yaw):
     """A bowl's top is a thin rim: the closed fingertip goes down the centre to the floor (pack
     bowl1's is 2.5 mm above the table, under the old 4 cm probing limit), then slides there."""
     rec = scene((inst, x, y, yaw, "large"))
-    r = _run(rec, "measure_roughness", [0])
+    r = run_plan(rec, "measure_roughness", [0])
     assert r["physical"]["success"], r["physical"]
     got = [s["roughness"] for s in r["steps"] if "roughness" in s]
     assert got and 0.0 <= got[0] < 2.0
@@ -53,17 +55,14 @@ def test_stiffness_reads_the_stiffer_material_higher(inst, soft, hard):
     higher (a two-sample slope read noise of either sign, -9e4 to 8e3 N/mm)."""
     got = []
     for material in (soft, hard):
-        r = _run(_material_scene(inst, material), "measure_stiffness", [0])
+        r = run_plan(_material_scene(inst, material), "measure_stiffness", [0])
         assert r["physical"]["success"], r["physical"]
         got.append(next(s["stiffness"] for s in r["steps"] if "stiffness" in s))
     assert 0 < got[0] < got[1], got
 
 
-TEST_SCENE_371 = {"objects": [
-    {"file": "glass3", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.2998, 0.0478, 0.0], "orientation": [0.979335, 0.0, 0.0, 0.202247], "bbox": [0.03924, 0.03852, 0.07074], "scale_factor": 0.6, "weight_gt": 100, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
-    {"file": "chopping_board2", "name": "chopping board", "category": "chopping_board", "shape": "cuboid", "size": "large", "material": "plastic", "colour": "brown", "3d_coords": [0.503, 0.071, 0.0], "orientation": [0.276748, 0.0, 0.0, 0.960943], "bbox": [0.18, 0.12498, 0.00618], "scale_factor": 0.6, "weight_gt": 600, "weight": "light", "movability": "portable", "stackable": False, "stack_base": True, "pickupable": False},
-    {"file": "glass2", "name": "glass", "category": "glass", "shape": "cylindrical", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.4082, -0.1691, 0.0], "orientation": [0.159755, 0.0, 0.0, 0.987157], "bbox": [0.0495, 0.0495, 0.1188], "scale_factor": 0.6, "weight_gt": 120, "weight": "light", "movability": "portable", "stackable": True, "stack_base": False, "pickupable": True},
-    {"file": "bowl1", "name": "bowl", "category": "bowl", "shape": "hemisphere", "size": "medium-sized", "material": "glass", "colour": "transparent", "3d_coords": [0.6189, 0.2234, 0.0], "orientation": [0.80116, 0.0, 0.0, 0.598451], "bbox": [0.09726, 0.09726, 0.05358], "scale_factor": 0.6, "weight_gt": 280, "weight": "medium-weight", "movability": "portable", "stackable": True, "stack_base": True, "pickupable": True}]}  # the paper preset's test scene 371 (catalogue v4)
+TEST_SCENE_371 = recorded_scene("test_control_measure.TEST_SCENE_371")
+    # the paper preset's test scene 371 (catalogue v4)
 
 
 @pytest.mark.slow
@@ -74,7 +73,7 @@ def test_weight_is_read_over_every_physics_step():
     that samples the steps leaves the motion as it was: the same seed gives the same state."""
     import numpy as np
 
-    from v2a_sim.control.rollout import rollout
+    from v2a_sim.control.verdict.rollout import rollout
     plan = "move::3 move::down grasp::soft move::up measure::weight"
     out = rollout(new(TEST_SCENE_371), "measure_weight", [3], {}, plan)
     assert out["physical"]["success"], out["physical"]

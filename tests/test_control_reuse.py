@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from v2a_sim.control import vacuum
-from v2a_sim.control.physics import new
-from v2a_sim.control.rollout import rollout
+from v2a_sim.control.twin import vacuum
+from v2a_sim.control.twin.physics import new
+from v2a_sim.control.verdict.rollout import rollout
 from v2a_sim.sim import meshes
 
 CASE = json.loads((Path(__file__).parent / "data" / "reuse_scene.json").read_text())
@@ -32,7 +32,8 @@ def test_reset_forgets_the_suction_seal():
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None, reason="the case's outcome was recorded with the pack's meshes")
+@pytest.mark.skipif(meshes.mode() == "procedural" or meshes.pack_dir() is None,
+                    reason="the case's outcome was recorded with the pack's meshes")
 def test_a_reused_physics_gives_the_fresh_result():
     """test-0004196 of the paper test split: after four other plans of its scene on the same
     Physics (one ends holding a part on the cup) its final state is the fresh one's to the bit

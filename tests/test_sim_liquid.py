@@ -8,8 +8,8 @@ pytest.importorskip("mujoco")
 
 from test_control_grasp import scene
 
-from v2a_sim.control import geometry as geo
-from v2a_sim.control.physics import new
+from v2a_sim.control.twin import geometry as geo
+from v2a_sim.control.twin.physics import new
 from v2a_sim.sim import meshes
 
 SOURCES = ["procedural"] + (["pack"] if meshes.pack_dir() is not None else [])

@@ -11,7 +11,7 @@ pytest.importorskip("imageio_ffmpeg")
 
 def test_frames_written_as_h264_mp4(tmp_path):
     import imageio.v2 as imageio
-    from v2a_sim.control.video import write
+    from v2a_sim.control.verdict.video import write
     frames = [np.full((48, 64, 3), 40 * k, np.uint8) for k in range(5)]
     path = tmp_path / "sub" / "v.mp4"  # the folder is made (`v2a compare --videos DIR`)
     assert write(frames, path, fps=10) == "imageio"
@@ -26,7 +26,7 @@ def test_frames_written_as_h264_mp4(tmp_path):
 
 def test_no_frames_is_an_error(tmp_path):
     from engine.errors import V2AError
-    from v2a_sim.control.video import write
+    from v2a_sim.control.verdict.video import write
     with pytest.raises(V2AError, match="no frames"):
         write([], tmp_path / "v.mp4")
     assert not os.listdir(tmp_path)

@@ -54,20 +54,20 @@ def run(args) -> int:
     if sym.error == "parse":
         emit(_parse_verdict(t, tg, pr, args.plan, sym))
         return 0
-    from v2a_sim.control.physics import new
-    from v2a_sim.control.rollout import rollout
-    from v2a_sim.control.rig import PhysFail
+    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.verdict.rollout import rollout
+    from v2a_sim.control.errors import PhysFail
     try:
         ph = new(scene, args.meshes)
         rec = None
         if args.video:
-            from v2a_sim.control.video import Recorder
+            from v2a_sim.control.verdict.video import Recorder
             rec = Recorder(ph.twin, *size)
         out = rollout(ph, t.name, tg, pr, args.plan, recorder=rec, world=w)
     except PhysFail as exc:
         raise V2AError(f"scene {args.scene}: the twin cannot simulate it ({exc})") from None
     if rec is not None:
-        from v2a_sim.control.video import write
+        from v2a_sim.control.verdict.video import write
         out["video"] = {"path": args.video, "frames": len(rec.frames), "writer": write(rec.frames, args.video)}
         rec.close()
     emit(out)
