@@ -79,7 +79,7 @@ def _spread(w, gap: float) -> bool:
         if not w.in_reach(s.pos[i]):
             return False
         fp = w.fp(i, s.pos[i], s.yaw[i])
-        if any(w.gap(("fp", i), fp, j, s) < gap for j in range(w.n) if j != i):  # noqa: SIM103
+        if any(w.gap(("fp", i), fp, j, s) < gap for j in range(w.n) if j != i):
             return False
     return True
 

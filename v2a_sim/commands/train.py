@@ -12,7 +12,8 @@ def register(sub) -> None:
     p.add_argument("--model", required=True, choices=("text_lstm", "mam", "neuro_symbolic"))
     p.add_argument("--data", required=True, metavar="DIR", help="dataset directory (v2a generate --out)")
     p.add_argument("--out", required=True, metavar="CKPT", help="checkpoint file to write")
-    p.add_argument("--config", default="small", metavar="NAME", help="paper, paper_small, small or tiny (default small; models/configs.py)")
+    p.add_argument("--config", default="small", metavar="NAME",
+                   help="paper, paper_small, small or tiny (default small; models/configs.py)")
     p.add_argument("--epochs", type=int, metavar="N", help="supervised epochs at most (default: the config's)")
     p.add_argument("--patience", type=int, metavar="N", help="epochs without a better val NLL before stopping")
     p.add_argument("--rl-epochs", type=int, metavar="N", help="REINFORCE passes over train (0 = none)")

@@ -181,7 +181,8 @@ def markdown(rep: dict, data, split: str) -> str:
     lines += ["", "| task | rollouts | agreement | gt physical successes |", "|---|---|---|---|"]
     for t, v in rep["per_task"].items():
         lines.append(f"| {t} | {v['n']} | {v['agreement']} | {v['gt_phys_success']} |")
-    lines += ["", "## Disagreements", "", "| id | kind | task | plan | symbolic | physical |", "|---|---|---|---|---|---|"]
+    lines += ["", "## Disagreements", "", "| id | kind | task | plan | symbolic | physical |",
+              "|---|---|---|---|---|---|"]
     for d in rep["disagreements"]:
         sym = d["symbolic"] or {}
         lines.append(f"| {d['id']} | {d['kind']} {d.get('corruption') or ''} | {d['task']} | `{' '.join(d['plan'])}` | "
