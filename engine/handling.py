@@ -1,16 +1,15 @@
 """The hand's primitives: grasp and release (with where a released part lands), open and close,
 the touch measurements, the held motions (shake, rotate, flip) and the appliances (press_button,
-fill).  Registered in :data:`engine.primitives.PRIMITIVES` by the same ``@primitive`` line."""
+fill).  Registered in :data:`engine.rules.PRIMITIVES` by the same ``@primitive`` line."""
 from __future__ import annotations
 
-from .primitives import (Fail, _close_to, _held_group, _holding_up, _new, _over, _touching, _with,
-                         primitive)
+from .rules import Fail, close_to, held_group, holding_up, new_state, over_object, primitive, touching, with_at
 from .world import NONE, POINT, State, World, descendants, rot90
 
 
 @primitive("grasp")
 def grasp(w: World, s: State, grip: str) -> State:
-    i = _touching(w, s)
+    i = touching(w, s)
     a = w.aff[i]
     if not a.liftable:
         raise Fail("not_liftable", f"object {i} cannot be lifted: not portable, or wider than the fingers close "
@@ -23,9 +22,9 @@ def grasp(w: World, s: State, grip: str) -> State:
             raise Fail("blocked", f"object(s) {on_top} rest on object {i}")
     arm, xy, down, _, _, av, pos, yaw, support, facts = s
     if support[i] < 0:
-        return _new(State, (arm, xy, down, i, grip, av, pos, yaw, support, facts))
+        return new_state(State, (arm, xy, down, i, grip, av, pos, yaw, support, facts))
     facts = frozenset(f for f in facts if not (f[0] in ("inside", "on_top") and f[1] == i))
-    return _new(State, (arm, xy, down, i, grip, av, pos, yaw, _with(support, i, -1), facts))
+    return new_state(State, (arm, xy, down, i, grip, av, pos, yaw, with_at(support, i, -1), facts))
 
 
 @primitive("release")
@@ -33,7 +32,7 @@ def release(w: World, s: State, _=None) -> State:
     h = s.held
     if h == NONE:
         raise Fail("gripper_empty", "nothing is held")
-    j = _over(s)
+    j = over_object(s)
     if not s.down and w.aff[h].fragile:
         return _land(w, s, h, -1, s.facts | {("shattered", h)}, arm=POINT)
     if j >= 0:
@@ -43,14 +42,14 @@ def release(w: World, s: State, _=None) -> State:
         return _land(w, s, h, j, s.facts | {(rel, h, j)}, arm=j)
     if not s.down:
         key = (h, s.xy, s.yaw[h])
-        over, _ = _close_to(w, s, key, w.fp(*key), _held_group(s))
+        over, _ = close_to(w, s, key, w.fp(*key), held_group(s))
         if over:
             raise Fail("blocked", f"object {h} would fall onto object(s) {sorted(over)}")
     return _land(w, s, h, -1, s.facts, arm=h)
 
 
 def _placement(w: World, s: State, h: int, j: int, dropped: bool) -> str:
-    if j in _held_group(s):
+    if j in held_group(s):
         raise Fail("cannot_place", f"object {j} is carried with object {h}; it cannot go on or in it")
     a = w.aff[j]
     empty = not any(("inside", k, j) in s.facts for k in range(w.n))
@@ -71,11 +70,11 @@ def _land(w: World, s: State, h: int, j: int, facts, arm: int) -> State:
     for k in (h,) + descendants(s, h):
         pos[k] = xy
     _, hand, down, _, _, av, _, yaw, support, _ = s
-    return _new(State, (arm, hand, down, NONE, "", av, tuple(pos), yaw, _with(support, h, j), facts))
+    return new_state(State, (arm, hand, down, NONE, "", av, tuple(pos), yaw, with_at(support, h, j), facts))
 
 
 def _lidded(w: World, s: State) -> int:
-    i = _touching(w, s)
+    i = touching(w, s)
     if not w.aff[i].lid:
         raise Fail("no_lid", f"object {i} has no lid")
     return i
@@ -86,7 +85,7 @@ def open_(w: World, s: State, _=None) -> State:
     i = _lidded(w, s)
     if ("open", i) in s.facts:
         raise Fail("already_open", f"object {i} is already open")
-    return _new(State, s[:9] + (s.facts | {("open", i)},))
+    return new_state(State, s[:9] + (s.facts | {("open", i)},))
 
 
 @primitive("close")
@@ -97,62 +96,62 @@ def close(w: World, s: State, _=None) -> State:
     out = [k for k in range(w.n) if ("inside", k, i) in s.facts and not w.fits_under_lid(k, i)]
     if out:
         raise Fail("sticks_out", f"object(s) {out} stick out of object {i}; the lid cannot close")
-    return _new(State, s[:9] + (s.facts - {("open", i)},))
+    return new_state(State, s[:9] + (s.facts - {("open", i)},))
 
 
 @primitive("measure")
 def measure(w: World, s: State, prop: str) -> State:
     if prop == "weight":
-        i = _holding_up(s)
+        i = holding_up(s)
     else:
-        i = _touching(w, s)
+        i = touching(w, s)
         if prop == "stiffness" and not w.aff[i].squeezable:
             raise Fail("not_squeezable", f"object {i} does not fit between the fingers to be squeezed")
         if prop == "elasticity" and w.aff[i].fragile:
             raise Fail("fragile", f"object {i} is fragile; pressing it to measure elasticity would break it")
-    return _new(State, s[:9] + (s.facts | {("measured", prop, i)},))
+    return new_state(State, s[:9] + (s.facts | {("measured", prop, i)},))
 
 
 @primitive("shake")
 def shake(w: World, s: State, _=None) -> State:
-    h = _holding_up(s)
-    return _new(State, s[:9] + (s.facts | {("shaken", h, _over(s))},))
+    h = holding_up(s)
+    return new_state(State, s[:9] + (s.facts | {("shaken", h, over_object(s))},))
 
 
 @primitive("rotate")
 def rotate(w: World, s: State, _=None) -> State:
-    h = _holding_up(s)
-    return _new(State, s[:7] + (_with(s.yaw, h, rot90(s.yaw[h])), s.support, s.facts | {("rotated", h)}))
+    h = holding_up(s)
+    return new_state(State, s[:7] + (with_at(s.yaw, h, rot90(s.yaw[h])), s.support, s.facts | {("rotated", h)}))
 
 
 @primitive("flip")
 def flip(w: World, s: State, _=None) -> State:
     """A wrist half turn and back: the contents spill, the object ends upright."""
-    h = _holding_up(s)
+    h = holding_up(s)
     spilled = [k for k in range(w.n) if ("inside", k, h) in s.facts]
     facts = set(s.facts)
     facts.discard(("filled", h))
-    facts.add(("flipped", h, _over(s)))
+    facts.add(("flipped", h, over_object(s)))
     support, pos = list(s.support), list(s.pos)
     for k in spilled:
         facts.discard(("inside", k, h))
         support[k], pos[k] = -1, s.xy
         if w.aff[k].fragile:
             facts.add(("shattered", k))
-    return _new(State, s[:6] + (tuple(pos), s.yaw, tuple(support), frozenset(facts)))
+    return new_state(State, s[:6] + (tuple(pos), s.yaw, tuple(support), frozenset(facts)))
 
 
 @primitive("press_button")
 def press_button(w: World, s: State, _=None) -> State:
-    i = _touching(w, s)
+    i = touching(w, s)
     if not w.aff[i].powered:
         raise Fail("not_powered", f"object {i} has no power button")
-    return _new(State, s[:9] + (s.facts ^ {("on", i)},))
+    return new_state(State, s[:9] + (s.facts ^ {("on", i)},))
 
 
 @primitive("fill")
 def fill(w: World, s: State, _=None) -> State:
-    i = _touching(w, s)
+    i = touching(w, s)
     a = w.aff[i]
     if not a.fillable:
         raise Fail("not_fillable", f"object {i} cannot hold liquid")
@@ -160,4 +159,4 @@ def fill(w: World, s: State, _=None) -> State:
         raise Fail("lid_closed", f"object {i} is closed; open it first")
     if ("filled", i) in s.facts:
         raise Fail("already_filled", f"object {i} is already full")
-    return _new(State, s[:9] + (s.facts | {("filled", i)},))
+    return new_state(State, s[:9] + (s.facts | {("filled", i)},))

@@ -12,11 +12,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("engine", "v2a_sim", "models")
-# Known violations outside v2a_sim/control, owned by other work: the test fails on any other one and
-# on one of these going away (then drop it here), so the lists only shrink.
-KNOWN_CYCLES = [["engine.handling", "engine.primitives"], ["v2a_sim.vision.pipeline", "v2a_sim.vision.train"]]
-KNOWN_PRIVATE = [f"engine.handling:6 {n} from engine.primitives"
-                 for n in ("_close_to", "_held_group", "_holding_up", "_new", "_over", "_touching", "_with")]
 
 
 def module_name(path: Path, root: Path) -> str:
@@ -132,11 +127,11 @@ def test_the_underscore_check_finds_a_private_import(tmp_path):
 
 
 def test_no_import_cycle():
-    assert find_cycles(graph(project_modules())) == KNOWN_CYCLES
+    assert find_cycles(graph(project_modules())) == []
 
 
 def test_no_module_imports_another_modules_private_name():
-    assert underscore_imports(project_modules()) == KNOWN_PRIVATE
+    assert underscore_imports(project_modules()) == []
 
 
 def test_control_has_no_cycle_nor_private_import():

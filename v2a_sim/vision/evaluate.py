@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from . import data, labels, pipeline, segment, train
+from . import data, labels, nets, pipeline, segment
 
 PAPER = {"test": {"overall": 0.887, "position_m": 0.062}, "benchmark": {"overall": 0.514, "position_m": 0.102}}
 
@@ -50,7 +50,7 @@ def end_to_end(seg_net, attr_net, split: data.Split, crop: int) -> dict:
 
 
 def gt_masks(attr_net, split: data.Split) -> dict:
-    pred = train.predict_attrs(attr_net, torch.from_numpy(split.crops), torch.from_numpy(np.nan_to_num(split.feats)))
+    pred = nets.predict_attrs(attr_net, torch.from_numpy(split.crops), torch.from_numpy(np.nan_to_num(split.feats)))
     correct = {a: pred[a] == split.y[:, k] for k, a in enumerate(labels.ATTRS)}
     xy = np.nan_to_num(split.geo) + pred["pos"]
     errs = list(np.hypot(*(xy - split.pos).T))

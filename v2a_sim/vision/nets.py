@@ -104,3 +104,17 @@ def n_conv_layers(net: AttrNet) -> int:
     """Weighted layers on the main path (33 convs + the classifier = 34 for ResNet-34)."""
     convs = sum(1 for m in net.body.modules() if isinstance(m, nn.Conv2d) and m.kernel_size == (3, 3))
     return convs + 1 + 1
+
+
+def crops_float(c: torch.Tensor) -> torch.Tensor:
+    """uint8 crops as the network reads them: [0, 255] -> [-0.5, 0.5]."""
+    return c.float().div_(255.0).sub_(0.5)
+
+
+def predict_attrs(net, crops: torch.Tensor, feats: torch.Tensor, bs: int = 256) -> dict:
+    """The attribute network's class per attribute (argmax) and position residual, in batches of ``bs``."""
+    net.eval()
+    outs = [net(crops_float(crops[i:i + bs]), feats[i:i + bs]) for i in range(0, len(crops), bs)]
+    pred = {a: torch.cat([o[a] for o in outs]).argmax(1).numpy() for a in ATTRS}
+    pred["pos"] = torch.cat([o["pos"] for o in outs]).numpy()
+    return pred

@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from . import camera, data, labels, segment, train
+from . import camera, data, labels, nets, segment
 
 
 class Detection(NamedTuple):
@@ -50,7 +50,7 @@ def describe(attr_net, rgb, depth, masks: list, crop: int, cam=None) -> list:
     if not masks:
         return []
     crops, feats, geo = inputs(rgb, depth, masks, crop, cam)
-    pred = train.predict_attrs(attr_net, torch.from_numpy(crops), torch.from_numpy(np.nan_to_num(feats)))
+    pred = nets.predict_attrs(attr_net, torch.from_numpy(crops), torch.from_numpy(np.nan_to_num(feats)))
     classes = labels.vocab().classes
     out = []
     for k, m in enumerate(masks):

@@ -18,7 +18,8 @@ import torch
 from torch.nn import functional as F
 
 from . import config as C
-from . import data, labels, nets, segment
+from . import data, labels, nets, pipeline, segment
+from .nets import crops_float, predict_attrs
 
 
 def seed_all(seed: int) -> torch.Generator:
@@ -80,7 +81,7 @@ def train_seg(cfg: C.Config, train: data.Split, progress=True) -> tuple:
 def detector_samples(seg_net, split: data.Split, crop: int) -> dict:
     """Attribute samples from the SegNet's own masks (matched to ground truth by IoU >= 0.5),
     so the attribute network also sees the mask errors it will meet at test time."""
-    from . import pipeline
+
     out = {k: [] for k in ("crops", "feats", "y", "pos", "geo")}
     index = {(int(r), int(i)): k for k, (r, i) in enumerate(split.obj)}
     for row, masks in enumerate(pipeline.detect(seg_net, split.rgb, split.depth, cam=split.cam)):
@@ -105,10 +106,6 @@ def attr_tensors(split, extra: dict | None = None) -> tuple:
             torch.from_numpy(cat["y"].astype(np.int64)), torch.from_numpy(res))
 
 
-def crops_float(c: torch.Tensor) -> torch.Tensor:
-    return c.float().div_(255.0).sub_(0.5)
-
-
 def attr_loss(out: dict, y: torch.Tensor, res: torch.Tensor) -> torch.Tensor:
     ce = sum(F.cross_entropy(out[a], y[:, k]) for k, a in enumerate(labels.ATTRS))
     return ce + F.smooth_l1_loss(out["pos"] * 20.0, res * 20.0)
@@ -121,14 +118,6 @@ def _flip_attr(c, f, res):
 
 
 @torch.no_grad()
-def predict_attrs(net, crops: torch.Tensor, feats: torch.Tensor, bs: int = 256) -> dict:
-    net.eval()
-    outs = [net(crops_float(crops[i:i + bs]), feats[i:i + bs]) for i in range(0, len(crops), bs)]
-    pred = {a: torch.cat([o[a] for o in outs]).argmax(1).numpy() for a in labels.ATTRS}
-    pred["pos"] = torch.cat([o["pos"] for o in outs]).numpy()
-    return pred
-
-
 def attr_accuracy(pred: dict, y: np.ndarray) -> dict:
     acc = {a: float((pred[a] == y[:, k]).mean()) for k, a in enumerate(labels.ATTRS)}
     acc["overall"] = float(np.mean([acc[a] for a in labels.ATTRS]))
