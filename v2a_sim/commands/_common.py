@@ -14,6 +14,14 @@ def add_task_args(p) -> None:
     p.add_argument("--param", action="append", default=[], metavar="K=V", help="task parameter, e.g. direction=left")
 
 
+def add_backend_args(p) -> None:
+    """--backend and --address (where the rollouts run; v2a_sim.backends)."""
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local processes (default; --workers W) or Ray actors (pip install 'v2a-sim[ray]')")
+    p.add_argument("--address", metavar="auto|HOST:PORT",
+                   help="with --backend ray: the cluster to join (default: a private local instance)")
+
+
 def targets(text: str) -> tuple:
     try:
         return tuple(int(x) for x in text.split(","))

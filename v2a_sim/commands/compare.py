@@ -1,7 +1,7 @@
 """``v2a compare``: how often the engine's and the physics' verdicts agree over a split."""
 from __future__ import annotations
 
-from ._common import emit
+from ._common import add_backend_args, emit
 
 
 def register(sub) -> None:
@@ -13,6 +13,7 @@ def register(sub) -> None:
                    help="skip the first K valid instructions (e.g. those a controller was tuned on; default 0)")
     p.add_argument("--corrupt", type=int, default=1, metavar="K", help="corrupted plans per instruction (default 1)")
     p.add_argument("--workers", type=int, default=1, metavar="W", help="worker processes (default 1)")
+    add_backend_args(p)
     p.add_argument("--out", metavar="REPORT", help="write REPORT.json and REPORT.md (REPORT without extension)")
     p.add_argument("--videos", metavar="DIR", help="write an mp4 of each disagreement (at most --max-videos)")
     p.add_argument("--max-videos", type=int, default=10, metavar="M")
@@ -67,7 +68,7 @@ def run(args) -> int:
     from v2a_sim.control.compare import markdown, report, sweep
     _check(args)
     results, skipped = sweep(args.data, args.split, args.limit, args.corrupt, args.workers, not args.quiet,
-                             skip=args.skip)
+                             skip=args.skip, backend=args.backend, address=args.address)
     rep = report(results, skipped)
     if args.videos:
         rep["videos"] = _videos(rep, args.data, args.split, args.videos, args.max_videos)

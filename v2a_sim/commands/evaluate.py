@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from engine.errors import V2AError
 
-from ._common import emit
+from ._common import add_backend_args, emit
 
 
 def register(sub) -> None:
@@ -15,11 +15,27 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="FIG.png", help="also write the per-task bar chart (paper Figure 5)")
     p.add_argument("--strict", action="store_true",
                    help="exit 2 if any prediction is missing, unknown, duplicated or malformed")
+    g = p.add_argument_group("physical evaluation (--physical): every plan also executed in the MuJoCo twin")
+    g.add_argument("--physical", action="store_true",
+                   help="roll every predicted plan out in the twin and report both verdicts side by side")
+    g.add_argument("--workers", type=int, metavar="W",
+                   help="worker processes, or Ray actors (default 1 locally, the cluster's CPUs on Ray)")
+    add_backend_args(g)
+    g.add_argument("--cache", metavar="FILE", help="rollout cache, JSONL (default ~/.cache/v2a/physical.jsonl)")
+    g.add_argument("--no-cache", action="store_true", help="neither read nor write a rollout cache")
+    g.add_argument("--json", metavar="REPORT.json", help="also write the report as JSON")
+    g.add_argument("--videos", metavar="DIR", help="an mp4 of each of the first --max-videos disagreements")
+    g.add_argument("--max-videos", type=int, default=5, metavar="M")
+    g.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from v2a_sim.evaluation import metrics, report
+
+    if args.physical:
+        from v2a_sim.evaluation.physical import run_command
+        return run_command(args)
 
     r = metrics.evaluate_files(args.data, args.split, args.predictions)
     r["predictions"]["file"] = str(args.predictions)

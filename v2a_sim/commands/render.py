@@ -13,7 +13,7 @@ from pathlib import Path
 
 from engine.errors import V2AError
 
-from ._common import emit
+from ._common import add_backend_args, emit
 
 
 def register(sub) -> None:
@@ -25,6 +25,7 @@ def register(sub) -> None:
     p.add_argument("--split", metavar="S", help="split to render (with --data)")
     p.add_argument("--limit", type=int, metavar="N", help="render at most the first N scenes")
     p.add_argument("--workers", type=int, default=1, metavar="K", help="processes rendering in parallel (with --data)")
+    add_backend_args(p)
     p.add_argument("--width", type=int, default=480)
     p.add_argument("--height", type=int, default=320)
     p.add_argument("--camera", default="scene_cam", help="camera name (scene_cam, top_cam, wrist_cam)")
@@ -74,17 +75,11 @@ def _render_split(args, kw) -> dict:
     records = _records(split_dir / "scenes.jsonl", args.limit)
     todo = [(i, rec, images, kw) for i, rec in records
             if not all(p.is_file() for p in R.output_paths(images, f"{i}_").values())]
+    from v2a_sim import backends
     bar = tqdm(total=len(todo), desc=f"render {args.split}", unit="scene", disable=None)
-    if args.workers == 1 or len(todo) < 2:
-        for job in todo:
-            _render_one(job)
-            bar.update()
-    else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(args.workers, mp_context=mp.get_context("spawn")) as pool:
-            for _ in pool.map(_render_one, todo, chunksize=4):
-                bar.update()
+    # a worker on another machine writes there: --backend ray with --address wants a shared folder
+    backends.map(_render_one, todo, workers=args.workers, backend=args.backend, address=args.address, chunk=4,
+                 progress=bar.update)
     bar.close()
     return {"split": args.split, "dir": str(images), "scenes": len(records), "rendered": len(todo),
             "skipped": len(records) - len(todo)}

@@ -86,25 +86,19 @@ def run_job(args) -> dict:
 
 
 def sweep(data, split: str, limit=None, corrupt: int = 1, workers: int = 1, progress: bool = True,
-          skip: int = 0) -> tuple:
-    """(results sorted by (id, kind), number of skipped invalid instructions)."""
+          skip: int = 0, backend: str = "local", address: str | None = None) -> tuple:
+    """(results sorted by (id, kind), number of skipped invalid instructions); ``backend`` and
+    ``address`` as :func:`v2a_sim.backends.map` takes them."""
     scenes, insts = load_split(data, split)
     js = jobs(scenes, insts, limit, corrupt, skip)
     js.sort(key=lambda j: (j["scene_index"], j["id"], j["kind"] != "gt", j.get("corruption", "")))
     work = [(scenes[j["scene_index"]], j) for j in js]
     from tqdm import tqdm
+
+    from v2a_sim import backends
     bar = tqdm(total=len(work), desc="rollouts", unit="plan", disable=not progress, file=None)
-    results = []
-    if workers > 1:
-        import multiprocessing as mp
-        with mp.get_context("spawn").Pool(workers) as pool:
-            for r in pool.imap(run_job, work, chunksize=4):
-                results.append(r)
-                bar.update(1)
-    else:
-        for w in work:
-            results.append(run_job(w))
-            bar.update(1)
+    results = backends.map(run_job, work, key=lambda w: w[1]["scene_index"], workers=workers, backend=backend,
+                           address=address, progress=bar.update)
     bar.close()
     skipped = sum(1 for q in insts if not q.get("valid") or q.get("gt_plan") == ["INVALID"])
     return results, skipped
