@@ -232,6 +232,8 @@ def evaluate(data, split_name: str, predictions, workers: int | None = 1, backen
             continue
         q = by_id[o.id]
         toks = tok_mod.split(preds.plans[o.id][1])
+        if toks == [tok_mod.INVALID]:  # the right answer to an invalid instruction: nothing to roll out
+            continue
         plans[o.id] = toks
         k = q["scene_index"]
         if k not in scene_digests:
