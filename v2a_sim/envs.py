@@ -1,14 +1,18 @@
 """Gymnasium environment: V2A instructions executed physically, one primitive per step.
 
-``V2AEnv(data=DIR, split="test")`` draws a valid instruction of the split on
-``reset(seed=...)`` and returns ``{"rgb": image, "instruction": text}``; an
+``V2AEnv(data=DIR, split="test")`` draws an instruction of the split on
+``reset(seed=...)`` (valid and invalid ones; ``invalid=False`` draws valid ones only) and returns ``{"rgb": image, "instruction": text}``; an
 action is an index into :attr:`V2AEnv.tokens` (the plan vocabulary of a
 6-object scene, ``INVALID`` last).  ``step`` runs that token's physical
 controller on the MuJoCo twin and, beside it, the engine's primitive on the
 symbolic state; ``info`` carries both verdicts.  The episode ends when the
 task is done physically, a primitive fails (physically or symbolically), or
 after ``max_steps``.  Reward: 1.0 on the step where the task becomes done in
-the simulated state without any failure, else 0.0.
+the simulated state without any failure, else 0.0.  On an invalid instruction (no plan
+does it; ``info["valid"]`` is False at reset) the right action is ``INVALID`` at the
+first step: reward 1.0 and the episode ends; any other token ends it at once with
+reward 0.0 and nothing executed (``error`` ``should_refuse``), so that an agent
+learns to refuse rather than to try.
 
 ``items=[(scene_record, instruction_record), ...]`` can replace ``data``.
 """
@@ -30,14 +34,17 @@ class V2AEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, data=None, split: str = "test", items=None, width: int = 160, height: int = 120,
-                 max_steps: int = 24, render_mode: str | None = "rgb_array", limit: int | None = None):
+                 max_steps: int = 24, render_mode: str | None = "rgb_array", limit: int | None = None,
+                 invalid: bool = True):
         from engine.errors import V2AError
         if items is None:
             if data is None:
                 raise V2AError("V2AEnv needs data=DIR (a generated dataset) or items=[(scene, instruction)]")
-            items = _load(data, split, limit)
+            items = _load(data, split, limit, invalid)
+        elif not invalid:
+            items = [it for it in items if _valid(it[1])]
         if not items:
-            raise V2AError("V2AEnv has no valid instructions to draw from")
+            raise V2AError("V2AEnv has no instructions to draw from")
         self.items = list(items)
         self.width, self.height, self.max_steps = width, height, max_steps
         self.render_mode = render_mode
@@ -55,7 +62,7 @@ class V2AEnv(gym.Env):
         k = int(self.np_random.integers(len(self.items)))
         scene, q = self.items[k]
         self._setup(k, scene, q)
-        return self._obs(), {"id": q.get("id"), "task": q["task"], "targets": list(q["targets"])}
+        return self._obs(), {"id": q.get("id"), "task": q["task"], "targets": list(q["targets"]), "valid": self._valid}
 
     def step(self, action):
         from engine.errors import ParseError
@@ -64,6 +71,8 @@ class V2AEnv(gym.Env):
         from v2a_sim.control.rig import PhysFail
         token = self.tokens[int(action)]
         self._steps += 1
+        if not self._valid:
+            return self._refusal(token)
         sym, phys = self._sym_step(token), {"ok": True, "error": None, "message": ""}
         if token == tok_mod.INVALID:
             phys = {"ok": False, "error": "not_applicable", "message": "INVALID ends the episode"}
@@ -84,6 +93,16 @@ class V2AEnv(gym.Env):
         info = {"token": token, "symbolic": sym, "physical": {**phys, "done": bool(done)},
                 "sim_time": self._ph.sim_time}
         return self._obs(), 1.0 if done else 0.0, terminated, truncated, info
+
+    def _refusal(self, token: str) -> tuple:
+        """A step on an invalid instruction: INVALID first is right; anything else ends it, unexecuted."""
+        right = token == tok_mod.INVALID and self._steps == 1
+        v = ({"ok": True, "error": None, "message": "INVALID: no plan does this instruction", "done": True} if right
+             else {"ok": False, "error": "should_refuse",
+                   "message": "the instruction is invalid: the right action is INVALID at the first step",
+                   "done": False})
+        info = {"token": token, "symbolic": dict(v), "physical": dict(v), "sim_time": self._ph.sim_time}
+        return self._obs(), 1.0 if right else 0.0, True, False, info
 
     def render(self):
         return self._frame()
@@ -107,6 +126,7 @@ class V2AEnv(gym.Env):
         self._rig.tare = self._ph.wrist_force()
         self._state = self._world.initial
         self._task, self._targets, self._params = q["task"], tuple(q["targets"]), dict(q.get("params") or {})
+        self._valid = _valid(q)
         self._text = "".join(ch for ch in str(q.get("instruction", "")) if ch in CHARSET)[:512]
         self._steps = 0
 
@@ -143,10 +163,14 @@ class V2AEnv(gym.Env):
         return {"rgb": self._frame(), "instruction": self._text}
 
 
-def _load(data, split: str, limit) -> list:
-    from v2a_sim.control.compare import load_split
-    scenes, insts = load_split(data, split)
-    out = [(scenes[q["scene_index"]], q) for q in insts if q.get("valid") and q.get("gt_plan") != ["INVALID"]]
+def _valid(q: dict) -> bool:
+    return bool(q.get("valid", True)) and q.get("gt_plan") != [tok_mod.INVALID]
+
+
+def _load(data, split: str, limit, invalid: bool = True) -> list:
+    from v2a_sim import control
+    scenes, insts = control.load_split(data, split)
+    out = [(scenes[q["scene_index"]], q) for q in insts if invalid or _valid(q)]
     return out[:limit] if limit else out
 
 
