@@ -15,6 +15,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q torch==2.13.0
 	$(BIN)/pip install -q -e '.[test]'
+	$(BIN)/pip install -q -e '.[ray]' || echo "Ray could not be installed: its tests skip (pip install 'v2a-sim[ray]')"
 	touch $(STAMP)
 
 demo: install
