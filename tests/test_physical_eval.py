@@ -50,8 +50,9 @@ def test_cache_key_depends_on_plan_catalogue_and_scene():
     q = {"id": "t-1", "task": "pick_up", "targets": [0], "params": {}}
     k = physical.cache_key(q, ["move::0"], "s", 4, "pack")
     assert k == physical.cache_key(dict(q), ["move::0"], "s", 4, "pack")
-    assert len({k, physical.cache_key(q, ["move::1"], "s", 4, "pack"), physical.cache_key(q, ["move::0"], "s", 3, "pack"),
-                physical.cache_key(q, ["move::0"], "s2", 4, "pack"), physical.cache_key(q, ["move::0"], "s", 4, "procedural")}) == 5
+    others = [(["move::1"], "s", 4, "pack"), (["move::0"], "s", 3, "pack"), (["move::0"], "s2", 4, "pack"),
+              (["move::0"], "s", 4, "procedural")]
+    assert len({k} | {physical.cache_key(q, *o) for o in others}) == 5
 
 
 # ------------------------------------------------------------------ end to end on a small split
@@ -157,7 +158,9 @@ def _listeners() -> set:
     for name in ("/proc/net/tcp", "/proc/net/tcp6"):
         if not os.path.exists(name):
             continue
-        for line in open(name).read().splitlines()[1:]:
+        with open(name) as fh:
+            lines = fh.read().splitlines()[1:]
+        for line in lines:
             f = line.split()
             if f[3] != "0A":  # LISTEN
                 continue

@@ -1,9 +1,10 @@
 """Gymnasium environment: V2A instructions executed physically, one primitive per step.
 
 ``V2AEnv(data=DIR, split="test")`` draws an instruction of the split on
-``reset(seed=...)`` (valid and invalid ones; ``invalid=False`` draws valid ones only) and returns ``{"rgb": image, "instruction": text}``; an
-action is an index into :attr:`V2AEnv.tokens` (the plan vocabulary of a
-6-object scene, ``INVALID`` last).  ``step`` runs that token's physical
+``reset(seed=...)`` (valid and invalid ones; ``invalid=False`` draws valid ones
+only) and returns ``{"rgb": image, "instruction": text}``; an action is an
+index into :attr:`V2AEnv.tokens` (the plan vocabulary of a 6-object scene,
+``INVALID`` last).  ``step`` runs that token's physical
 controller on the MuJoCo twin and, beside it, the engine's primitive on the
 symbolic state; ``info`` carries both verdicts.  The episode ends when the
 task is done physically, a primitive fails (physically or symbolically), or

@@ -145,13 +145,13 @@ def _rates(outs) -> dict:
     return {k: (None if v is None else round(v, 6)) for k, v in metrics.scores(t).items()}
 
 
-def _agree_rate(pairs) -> float | None:
-    return round(sum(a.status == b.status == "success" or (a.status != "success" and b.status != "success")
-                     for a, b in pairs) / len(pairs), 6) if pairs else None
-
-
 def _ok(o) -> bool:
     return o.status == "success"
+
+
+def _agree_rate(pairs) -> float | None:
+    """Share of (symbolic, physical) outcome pairs that are both successes or both failures."""
+    return round(sum(_ok(a) == _ok(b) for a, b in pairs) / len(pairs), 6) if pairs else None
 
 
 def build_report(split, preds, sym, phys, rolled: dict, meta: dict) -> dict:
@@ -308,7 +308,8 @@ def markdown(rep: dict, title: str = "") -> str:
              f"Plans predicted for invalid instructions that the physics completes: "
              f"{rep['invalid_plans_done_physically']}.", ""]
     for name, key in (("task", "task_id"), ("template", "template_id")):
-        lines += [f"## Per {name}", "", f"| {'id' if name == 'task' else name} | task | valid n | VSR symbolic | VSR physical | invalid n | ISR "
+        head = "id" if name == "task" else name
+        lines += [f"## Per {name}", "", f"| {head} | task | valid n | VSR symbolic | VSR physical | invalid n | ISR "
                   "| rolled out | agreement |", "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
         for t in rep[f"per_{name}"]:
             lines.append(f"| {t[key]} | {t['task']} | {t['n_valid']} | {_pct(t['VSR_symbolic'])} | "
@@ -404,15 +405,14 @@ def run_command(args) -> int:
         cache = os.path.expanduser(args.cache or DEFAULT_CACHE)
         if not args.cache:
             os.makedirs(os.path.dirname(cache), exist_ok=True)
+    if args.strict:  # before any rollout: a bad predictions file should cost nothing
+        bad = metrics.problems(metrics.evaluate_files(args.data, args.split, args.predictions))
+        if bad:
+            raise V2AError("--strict: " + ", ".join(f"{n} {kind}" for kind, n in bad) + " prediction(s)")
     workers = args.workers if args.workers is not None else (None if args.backend == "ray" else 1)
     rep, run = evaluate(args.data, args.split, args.predictions, workers, args.backend, args.address, cache,
                         progress=not args.quiet)
     rep["predictions"]["file"] = str(args.predictions)
-    if args.strict:
-        sym = metrics.evaluate_files(args.data, args.split, args.predictions)
-        bad = metrics.problems(sym)
-        if bad:
-            raise V2AError("--strict: " + ", ".join(f"{n} {kind}" for kind, n in bad) + " prediction(s)")
     if args.videos and args.max_videos:
         run["videos"] = videos(rep, args.data, args.split, args.videos, args.max_videos)
     if args.json:
