@@ -128,9 +128,8 @@ def ray_init(address: str | None = None, num_cpus: int | None = None) -> bool:
     ray = ray_module()
     if ray.is_initialized():
         return False
-    kw = dict(include_dashboard=False, log_to_driver=False, configure_logging=False,
-              runtime_env={"env_vars": _env()})
-    if address is None:
+    kw = dict(include_dashboard=False, log_to_driver=False, configure_logging=False)
+    if address is None:  # the workers inherit this process's environment (and can be the ones Ray prestarts)
         # Ray turns a 127.0.0.1 node address into the machine's outward one and then listens on every
         # interface; with clusters switched off it takes the loopback address and binds only there
         # (the environment variable for the processes it starts, the constant for this one)
@@ -138,8 +137,8 @@ def ray_init(address: str | None = None, num_cpus: int | None = None) -> bool:
         from ray._private import ray_constants
         ray_constants.ENABLE_RAY_CLUSTER = False
         kw.update(num_cpus=num_cpus)
-    else:
-        kw["address"] = address
+    else:  # a cluster's workers were started by `ray start`: send the variables the rollouts read
+        kw.update(address=address, runtime_env={"env_vars": _env()})
     try:
         ray.init(**kw)
     except Exception as exc:  # a connection error is bad input (a wrong --address), not a crash
