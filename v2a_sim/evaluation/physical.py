@@ -111,20 +111,32 @@ def cache_key(q: dict, plan: list, scene_digest: str, catalogue, mesh_mode: str)
 
 
 # ------------------------------------------------------------------ one rollout (in a worker)
+_PHYSICS: dict = {}  # scene digest -> Physics: the last scene's twin, reused for its next plans
+
+
 def rollout_job(job) -> dict:
-    """Roll out one plan; the small, JSON-ready result the report needs (no timings in ``verdict``)."""
+    """Roll out one plan on the worker's twin of its scene (built once per scene, reset between plans); the
+    small JSON-ready result the report needs.  The twin is keyed by the scene record's digest, not its index,
+    so two datasets in one process never share one."""
     from v2a_sim import control
-    r = control.run_job(job)
+    scene_rec, digest, j = job
+    if digest not in _PHYSICS:
+        _PHYSICS.clear()
+        _PHYSICS[digest] = control.new_physics(scene_rec)
+    try:
+        r = control.rollout(_PHYSICS[digest], j["task"], j["targets"], j["params"], j["plan"])
+    except Exception as exc:  # a crash is a result to report, not a reason to stop the evaluation
+        return {"physical": {"success": False, "done": False, "error": "crash", "step": None, "token": None,
+                             "message": repr(exc)}, "symbolic": None, "sim_s": 0.0, "wall_s": 0.0}
     phys = r["physical"]
-    out = {"physical": {k: phys.get(k) for k in ("success", "done", "error", "step", "token", "message")},
-           "symbolic": None if r["symbolic"] is None else {k: r["symbolic"].get(k) for k in ("success", "error")},
-           "sim_s": r.get("sim_s"), "wall_s": r.get("wall_s")}
-    return out
+    return {"physical": {k: phys.get(k) for k in ("success", "done", "error", "step", "token", "message")},
+            "symbolic": {k: r["symbolic"].get(k) for k in ("success", "error")},
+            "sim_s": r.get("sim_s"), "wall_s": r.get("wall_s")}
 
 
-def _job(scene_rec, q, plan) -> tuple:
-    return (scene_rec, {"id": str(q["id"]), "task": q["task"], "targets": q["targets"],
-                        "params": q.get("params") or {}, "scene_index": q["scene_index"], "plan": plan})
+def _job(scene_rec, digest: str, q, plan) -> tuple:
+    return (scene_rec, digest, {"id": str(q["id"]), "task": q["task"], "targets": q["targets"],
+                                "params": q.get("params") or {}, "scene_index": q["scene_index"], "plan": plan})
 
 
 # ------------------------------------------------------------------ outcomes
@@ -243,15 +255,15 @@ def evaluate(data, split_name: str, predictions, workers: int | None = 1, backen
         if hit is not None:
             rolled[o.id] = hit
         else:
-            todo.append(_job(split.scenes[k], q, toks))
-    todo.sort(key=lambda j: (j[1]["scene_index"], j[1]["id"]))  # a scene's plans together
+            todo.append(_job(split.scenes[k], scene_digests[k], q, toks))
+    todo.sort(key=lambda j: (j[2]["scene_index"], j[2]["id"]))  # a scene's plans together
     t0 = time.perf_counter()
     from tqdm import tqdm
     bar = tqdm(total=len(todo), desc="rollouts", unit="plan", disable=not progress or None, file=None)
     try:
-        for i, res in backends.imap(rollout_job, todo, key=lambda j: j[1]["scene_index"], workers=workers,
+        for i, res in backends.imap(rollout_job, todo, key=lambda j: j[1], workers=workers,
                                     backend=backend, address=address):
-            pid = todo[i][1]["id"]
+            pid = todo[i][2]["id"]
             cache.put(keys[pid], pid, res)
             rolled[pid] = res
             bar.update(1)
