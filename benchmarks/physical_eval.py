@@ -11,15 +11,16 @@ is written under /tmp.
 
 Prints one JSON line:
 
-* ``wall_s``: the whole evaluation (read, judge, roll out, report) with a fresh
-  cache at ``--workers`` local processes; ``rollouts``; ``rollouts_per_core_s``
-  (rollouts / (wall x workers)), the cost model's rate;
+Every timed run is the command ``v2a evaluate --physical`` as a user runs it
+(interpreter start, reading, judging, rollouts, report), in a subprocess.
+
+* ``wall_s``: with a fresh cache at ``--workers`` local processes; ``rollouts``;
+  ``rollouts_per_core_s`` (rollouts / (wall x workers)), the cost model's rate;
 * ``cache_rerun_s``: the same evaluation again, every rollout from the cache,
-  in-process, and ``cache_rerun_cli_s``: the ``v2a evaluate --physical`` command
-  end to end (interpreter start included);
+  in-process, and ``cache_rerun_cli_s``: the command;
 * ``ray_wall_s``: the first run again (no cache) on ``--workers`` Ray actors of a
-  private local instance, and ``ray_overhead`` = ray_wall_s / wall_s - 1, the
-  instance's start (``ray_init_s``) outside it (actor start and imports inside);
+  private local instance started by the command, and ``ray_overhead`` =
+  ray_wall_s / wall_s - 1 (Ray's start inside it);
 * ``efficiency_local``: on the predictions up to the ``--eff-rollouts``-th plan,
   t(1 worker) / (2 t(2 workers)), and ``efficiency_ray`` the same on Ray actors;
   the Ray figures are absent (and ``ray`` says why) when Ray is not installed;
@@ -70,10 +71,17 @@ def tiled(src, split: str, preds: dict, n: int, out: Path) -> Path:
     return p
 
 
-def _eval(root, split, pred, workers, backend="local", cache=None) -> tuple:
+def _cli(root, split, pred, workers, out: Path, backend="local", cache=None) -> tuple:
+    """(wall seconds, report) of ``v2a evaluate --physical`` as a user runs it (interpreter start included)."""
+    cmd = [sys.executable, "-m", "v2a_sim", "evaluate", "--data", str(root), "--split", split, "--predictions",
+           str(pred), "--physical", "--workers", str(workers), "--backend", backend, "--quiet", "--json", str(out)]
+    cmd += ["--cache", str(cache)] if cache else ["--no-cache"]
     t = time.perf_counter()
-    rep, run = physical.evaluate(root, split, pred, workers, backend, None, cache, progress=False)
-    return time.perf_counter() - t, rep, run
+    subprocess.run(cmd, check=True, cwd=ROOT, stdout=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    wall = time.perf_counter() - t
+    rep = json.loads(out.read_text())
+    rep["predictions"].pop("file", None)
+    return wall, rep
 
 
 def _first(pred: Path, out: Path, k: int) -> Path:
@@ -117,52 +125,40 @@ def main() -> None:
     out = {"benchmark": "physical_eval", "predictions": source, "n": a.n, "workers": a.workers,
            "cpu_count": os.cpu_count(), "load_average_1min_before": round(load0, 2)}
     cache = tmp / "cache.jsonl"
-    wall, rep, run = _eval(root, a.split, pred, a.workers, cache=cache)
-    out.update(wall_s=round(wall, 2), rollouts=run["rollouts_run"],
-               rollouts_per_core_s=round(run["rollouts_run"] / (wall * a.workers), 4) if wall else None,
-               rollout_wall_s=run["rollout_wall_s"])
+    wall, rep = _cli(root, a.split, pred, a.workers, tmp / "r0.json", cache=cache)
+    n_roll = len(cache.read_text().splitlines())
+    out.update(wall_s=round(wall, 2), rollouts=n_roll,
+               rollouts_per_core_s=round(n_roll / (wall * a.workers), 4) if wall else None)
     reps = [rep]
-    t, rep2, run2 = _eval(root, a.split, pred, a.workers, cache=cache)
-    assert run2["rollouts_run"] == 0
-    reps.append(rep2)
-    out["cache_rerun_s"] = round(t, 3)
     t = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "v2a_sim", "evaluate", "--data", str(root), "--split", a.split,
-                    "--predictions", str(pred), "--physical", "--cache", str(cache), "--quiet"], check=True,
-                   cwd=ROOT, stdout=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(ROOT)})
-    out["cache_rerun_cli_s"] = round(time.perf_counter() - t, 3)
+    rep2, run2 = physical.evaluate(root, a.split, pred, a.workers, "local", None, cache, progress=False)
+    out["cache_rerun_s"] = round(time.perf_counter() - t, 3)
+    assert run2["rollouts_run"] == 0
+    rep2["predictions"].pop("file", None)
+    reps.append(rep2)
+    t, rep3 = _cli(root, a.split, pred, a.workers, tmp / "r1.json", cache=cache)
+    out["cache_rerun_cli_s"] = round(t, 3)
+    reps.append(rep3)
     try:
         import ray  # noqa: F401
         have_ray = not a.no_ray
     except ImportError as exc:
         have_ray = False
         out["ray"] = f"not installed: {exc}"
-    sub_reps = []
+    if have_ray:
+        tr, qr = _cli(root, a.split, pred, a.workers, tmp / "r2.json", "ray")
+        reps.append(qr)
+        out.update(ray_wall_s=round(tr, 2), ray_overhead=round(tr / wall - 1, 3))
     if not a.no_eff:
         sub = _first(pred, tmp / "subset.jsonl", a.eff_rollouts)
-        t1, r1, _ = _eval(root, a.split, sub, 1)
-        t2, r2, _ = _eval(root, a.split, sub, 2)
-        out.update(eff_rollouts=a.eff_rollouts, local_1w_s=round(t1, 2), local_2w_s=round(t2, 2),
-                   efficiency_local=round(t1 / (2 * t2), 3))
-        sub_reps = [r1, r2]
-    if have_ray:
-        from v2a_sim import backends
-        t = time.perf_counter()
-        backends.ray_init(None, num_cpus=a.workers)
-        out["ray_init_s"] = round(time.perf_counter() - t, 2)
-        try:
-            tr, qr, _ = _eval(root, a.split, pred, a.workers, "ray")
-            reps.append(qr)
-            out.update(ray_wall_s=round(tr, 2), ray_overhead=round(tr / wall - 1, 3))
-            if not a.no_eff:
-                tr1, q1, _ = _eval(root, a.split, sub, 1, "ray")
-                tr2, q2, _ = _eval(root, a.split, sub, 2, "ray")
-                out.update(ray_1w_s=round(tr1, 2), ray_2w_s=round(tr2, 2), efficiency_ray=round(tr1 / (2 * tr2), 3))
-                sub_reps += [q1, q2]
-        finally:
-            import ray
-            ray.shutdown()
-    if sub_reps:
+        sub_reps = []
+        for backend in ("local", "ray") if have_ray else ("local",):
+            t1, r1 = _cli(root, a.split, sub, 1, tmp / f"{backend}1.json", backend)
+            t2, r2 = _cli(root, a.split, sub, 2, tmp / f"{backend}2.json", backend)
+            out.update({f"{backend}_1w_s": round(t1, 2), f"{backend}_2w_s": round(t2, 2),
+                        f"efficiency_{backend}": round(t1 / (2 * t2), 3)})
+            sub_reps += [r1, r2]
+        out["eff_rollouts"] = a.eff_rollouts
         out["same_report_subset"] = all(json.dumps(r, sort_keys=True) == json.dumps(sub_reps[0], sort_keys=True)
                                         for r in sub_reps)
     out["same_report"] = all(json.dumps(r, sort_keys=True) == json.dumps(reps[0], sort_keys=True) for r in reps)
