@@ -36,6 +36,11 @@ def run(args) -> int:
     if args.physical:
         from v2a_sim.evaluation.physical import run_command
         return run_command(args)
+    given = [f for f, v in (("--workers", args.workers), ("--backend", args.backend != "local"),
+                            ("--address", args.address), ("--cache", args.cache), ("--no-cache", args.no_cache),
+                            ("--json", args.json), ("--videos", args.videos)) if v]
+    if given:
+        raise V2AError(f"{', '.join(given)} only with --physical")
 
     r = metrics.evaluate_files(args.data, args.split, args.predictions)
     r["predictions"]["file"] = str(args.predictions)
