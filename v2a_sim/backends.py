@@ -169,8 +169,11 @@ def _ray(fn, parts, workers, address) -> Iterator:
     ray = ray_module()
     started = ray_init(address, num_cpus=workers)
     try:
-        n = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
-        actors = [_actor_class().remote() for _ in range(min(n, len(parts)))]
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        # an actor holds a CPU: more actors than the cluster has CPUs would wait for ever, and the chunks
+        # handed to them with them
+        n = min(workers or cpus, cpus, len(parts))
+        actors = [_actor_class().remote() for _ in range(n)]
         fn_ref = ray.put(fn)
         # two chunks queued per actor at most, as the local pool keeps a worker
         todo, running, idle = list(reversed(parts)), {}, actors + actors
