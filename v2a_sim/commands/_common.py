@@ -48,6 +48,14 @@ def load_scene(args):
     return scene.load(args.scene, index(getattr(args, "index", None)))
 
 
+def add_backend_args(p) -> None:
+    """--backend and --address (where the rollouts run; v2a_sim.backends)."""
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local processes (default; --workers W) or Ray actors (pip install 'v2a-sim[ray]')")
+    p.add_argument("--address", metavar="auto|HOST:PORT",
+                   help="with --backend ray: the cluster to join (default: a private local instance)")
+
+
 def targets(text: str) -> tuple:
     from engine.tokens import index_of
     parts = text.split(",") if len(text) <= 40 else []

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import os
 
-from ._common import emit, out_dir, out_file
+from ._common import add_backend_args, emit, out_dir, out_file
 
 
 def register(sub) -> None:
@@ -15,6 +15,7 @@ def register(sub) -> None:
                    help="skip the first K valid instructions (e.g. those a controller was tuned on; default 0)")
     p.add_argument("--corrupt", type=int, default=1, metavar="K", help="corrupted plans per instruction (default 1)")
     p.add_argument("--workers", type=int, default=1, metavar="W", help="worker processes (default 1)")
+    add_backend_args(p)
     p.add_argument("--out", metavar="REPORT", help="write REPORT.json and REPORT.md (REPORT without extension)")
     p.add_argument("--videos", metavar="DIR", help="write an mp4 of each disagreement (at most --max-videos)")
     p.add_argument("--max-videos", type=int, default=10, metavar="M")
@@ -82,7 +83,7 @@ def run(args) -> int:
     from v2a_sim.control.verdict.compare import markdown, report, sweep
     _check(args)
     results, skipped = sweep(args.data, args.split, args.limit, args.corrupt, args.workers, not args.quiet,
-                             skip=args.skip)
+                             skip=args.skip, backend=args.backend, address=args.address)
     rep = report(results, skipped)
     if args.videos:
         rep["videos"] = _videos(rep, args.data, args.split, args.videos, args.max_videos)
