@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 
 from .context import Context
-from .stages import evaluate, stage
+from .stages import REFERENCE, evaluate, learned_models, stage
 
 SPLITS_RENDERED = ("train", "val", "test", "benchmark")
 
@@ -57,3 +57,23 @@ def agreement(ctx: Context) -> dict:
         out[split] = {k: rep.get(k) for k in ("gt", "corrupt", "agreement_gt", "agreement_corrupt",
                                               "physical_failures_gt", "median_wall_s_gt")}
     return out
+
+
+@stage("physical", needs=("baselines", "learned"),
+       code=("engine", "v2a_sim/control", "v2a_sim/sim", "v2a_sim/evaluation", "assets"))
+def physical(ctx: Context) -> dict:
+    """Every reference and learned prediction file executed in the twin: both metric sets per row."""
+    rows = {}
+    cache = ctx.work / "physical_cache.jsonl"
+    labels = [k for k in REFERENCE if k != "random"] + [label for label, _, _ in learned_models(ctx)]
+    for split in ctx.settings.eval_splits:
+        for label in labels:
+            out = ctx.stage_dir("physical")
+            rep = ctx.v2a("evaluate", "--data", ctx.data, "--split", split, "--predictions",
+                          ctx.preds / f"{label}-{split}.jsonl", "--physical", "--workers", ctx.workers,
+                          "--cache", cache, "--json", out / f"{label}-{split}.json",
+                          "--out", out / f"{label}-{split}.md", "--plot", out / f"{label}-{split}.png", "--quiet")
+            rows[f"{label} ({split})"] = {"symbolic": rep["symbolic"], "physical": rep["physical"],
+                                          "agreement_valid_rolled_out": rep["agreement"]["valid_rolled_out"],
+                                          "rollouts": rep["rollouts"]["n"]}
+    return {"rows": rows}

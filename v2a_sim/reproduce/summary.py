@@ -67,7 +67,23 @@ def dataset(summary: dict) -> str:
     return "\n".join(lines)
 
 
-TABLES = {"dataset": dataset, "table6": table6, "table5": table5, "agreement": agreement}
+def table6_physical(summary: dict) -> str:
+    """Table 6 with each rate symbolic / physical (the same predictions, judged by the engine and the twin)."""
+    rows = _figures(summary, "physical").get("rows", {})
+    if not rows:
+        return ""
+    lines = ["| run | SR sym / phys | VSR sym / phys | ISR | HSR sym / phys | agreement (valid, rolled out) |",
+             "|---|---:|---:|---:|---:|---:|"]
+    for label, r in rows.items():
+        s, p = r["symbolic"], r["physical"]
+        lines.append(f"| {label} | {_pct(s['SR'])} / {_pct(p['SR'])} | {_pct(s['VSR'])} / {_pct(p['VSR'])} | "
+                     f"{_pct(s['ISR'])} | {_pct(s['HSR'])} / {_pct(p['HSR'])} | "
+                     f"{_pct(r['agreement_valid_rolled_out'])} |")
+    return "\n".join(lines)
+
+
+TABLES = {"dataset": dataset, "table6": table6, "table6_physical": table6_physical, "table5": table5,
+          "agreement": agreement}
 
 
 def provenance(summary: dict) -> str:
