@@ -345,7 +345,6 @@ def plot(rep: dict, path, title: str = "") -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from v2a_sim.files import atomic_path
     rows = rep["per_task"]
     xs = range(len(rows))
     fig, ax = plt.subplots(figsize=(13, 5.0), dpi=100)
@@ -363,16 +362,8 @@ def plot(rep: dict, path, title: str = "") -> None:
     s, p = rep["symbolic"], rep["physical"]
     ax.set_title(title or f"Per task, split {rep['split']}: HSR engine {_pct(s['HSR'])}, physics {_pct(p['HSR'])}; "
                  f"VSR engine {_pct(s['VSR'])}, physics {_pct(p['VSR'])}")
-    ax.legend(loc="upper right")
-    ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format="png")
-    except OSError as exc:
-        raise V2AError(f"cannot write {path}: {exc.strerror or exc}") from None
-    finally:
-        plt.close(fig)
+    from .report import save_figure
+    save_figure(fig, path)
 
 
 def videos(rep: dict, data, split_name: str, out_dir, most: int) -> list:

@@ -95,11 +95,17 @@ def plot(r: dict, path, title: str = "") -> None:
     ax.set_ylim(0, 105)
     ax.set_title(title or f"Success rate per task, split {r['split']} "
                  f"(SR {pct(r['SR'])}, VSR {pct(r['VSR'])}, ISR {pct(r['ISR'])}, HSR {pct(r['HSR'])})")
-    ax.legend(loc="upper right")
-    ax.grid(axis="y", alpha=0.3)
+    save_figure(fig, path)
+
+
+def save_figure(fig, path) -> None:
+    """Legend, grid and layout of a per-task bar chart, then the PNG written atomically; the figure is closed."""
+    import matplotlib.pyplot as plt
+    fig.axes[0].legend(loc="upper right")
+    fig.axes[0].grid(axis="y", alpha=0.3)
     fig.tight_layout()
     try:
         with atomic_path(path, ".png") as tmp:
-            fig.savefig(tmp, format="png")
+            fig.savefig(tmp, format="png")  # an OSError here is atomic_path's V2AError naming the file
     finally:
         plt.close(fig)
