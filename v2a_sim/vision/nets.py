@@ -111,6 +111,7 @@ def crops_float(c: torch.Tensor) -> torch.Tensor:
     return c.float().div_(255.0).sub_(0.5)
 
 
+@torch.no_grad()
 def predict_attrs(net, crops: torch.Tensor, feats: torch.Tensor, bs: int = 256) -> dict:
     """The attribute network's class per attribute (argmax) and position residual, in batches of ``bs``."""
     net.eval()

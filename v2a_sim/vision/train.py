@@ -117,7 +117,6 @@ def _flip_attr(c, f, res):
     return c.flip(-1), f, res
 
 
-@torch.no_grad()
 def attr_accuracy(pred: dict, y: np.ndarray) -> dict:
     acc = {a: float((pred[a] == y[:, k]).mean()) for k, a in enumerate(labels.ATTRS)}
     acc["overall"] = float(np.mean([acc[a] for a in labels.ATTRS]))
