@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import sys
 import time
+from typing import NamedTuple
 
 import torch
 
@@ -119,60 +120,101 @@ def supervised(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline
             if hist else 0}
 
 
-def reinforce(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline: float) -> dict:
-    """REINFORCE on all of train; keeps the weights only if val HSR does not drop."""
-    before = scores(val, b.predict(val))["hsr"]
+def rewards(judge: Judge, items: list, plans: list, cfg: dict) -> torch.Tensor:
+    return torch.tensor([(cfg["reward_valid"] if it.q["valid"] else cfg["reward_invalid"]) * judge.success(it, p)
+                         for it, p in zip(items, plans)])
+
+
+def baseline(b: Bundle, bt, r: torch.Tensor, judge: Judge, cfg: dict) -> torch.Tensor:
+    """What a sampled plan's reward is measured against: the batch mean (``batch``), or the reward
+    of the policy's own greedy plan for the same instruction (``greedy``, self-critical)."""
+    if cfg.get("rl_baseline", "batch") == "batch":
+        return r.mean()
+    with torch.no_grad():
+        ids, _ = decode.run(b.net, bt, b.mask, cfg["max_len"], slots=b.slots())
+    return rewards(judge, bt.items, b.plans(ids, bt.items, {}), cfg)
+
+
+def anchor(b: Bundle, sup_batches: list, step: int, cfg: dict):
+    """Supervised NLL on one batch of the supervised set, weighted ``rl_sup_weight`` (0: none)."""
+    w = cfg.get("rl_sup_weight", 0.0)
+    if not w or not sup_batches:
+        return 0.0
+    return w * decode.nll(b.net, sup_batches[step % len(sup_batches)], b.mask)
+
+
+def reinforce(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline: float, sup: list = ()) -> dict:
+    """REINFORCE on all of train; keeps the weights only if val HSR does not drop.
+
+    Advantage = reward - baseline (``rl_baseline``); with ``rl_sup_weight`` > 0 each step also
+    takes a supervised NLL step on the supervised set (an anchor to the pre-trained policy)."""
+    before = scores(val, b.predict(val))
     keep = copy.deepcopy(b.net.state_dict())
     opt = torch.optim.Adam(b.net.parameters(), lr=cfg["rl_lr"])
     gen = torch.Generator().manual_seed(seed)
-    judge, steps, rewards, t_start = Judge(), 0, [], time.time()
+    sup_batches = data.batches(list(sup), b.encode, cfg["batch"], shuffle_seed=seed) if sup else []
+    judge, steps, got, adv_inv, t_start = Judge(), 0, [], [], time.time()
     for ep in range(cfg["rl_epochs"]):
         for bt in data.batches(train, b.encode, cfg["rl_batch"], shuffle_seed=seed * 7919 + ep):
             if time.time() > deadline:
                 break
             b.net.train()
             ids, logp = decode.run(b.net, bt, b.mask, cfg["max_len"], sample=True, generator=gen)
-            plans = b.plans(ids, bt.items, {})
-            r = torch.tensor([(cfg["reward_valid"] if it.q["valid"] else cfg["reward_invalid"])
-                              * judge.success(it, p) for it, p in zip(bt.items, plans)])
-            loss = -((r - r.mean()) * logp).mean()
+            r = rewards(judge, bt.items, b.plans(ids, bt.items, {}), cfg)
+            adv = r - baseline(b, bt, r, judge, cfg)
+            loss = -(adv * logp).mean() + anchor(b, sup_batches, steps, cfg)
             opt.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(b.net.parameters(), 5.0)
             opt.step()
-            steps, rewards = steps + 1, rewards + r.tolist()
+            steps, got = steps + 1, got + r.tolist()
+            adv_inv += [a for a, it, x in zip(adv.tolist(), bt.items, r.tolist()) if not it.q["valid"] and x > 0]
             if steps % 20 == 0:
-                log(f"rl step {steps}: mean reward {sum(rewards[-20 * len(r):]) / (20 * len(r)):.3f} "
+                log(f"rl step {steps}: mean reward {sum(got[-20 * len(r):]) / (20 * len(r)):.3f} "
                     f"engine {judge.rate():.0f} rewards/s")
-    after = scores(val, b.predict(val))["hsr"]
-    kept = after >= before
+    after = scores(val, b.predict(val))
+    kept = after["hsr"] >= before["hsr"]
     if not kept:
         b.net.load_state_dict(keep)
-    log(f"rl: {steps} steps, val HSR {before:.3f} -> {after:.3f} ({'kept' if kept else 'reverted'}), "
+    log(f"rl: {steps} steps, val HSR {before['hsr']:.3f} -> {after['hsr']:.3f} ({'kept' if kept else 'reverted'}), "
         f"engine {judge.rate():.0f} rewards/s")
-    return {"steps": steps, "samples": len(rewards), "mean_reward": sum(rewards) / max(1, len(rewards)),
+    return {"steps": steps, "samples": len(got), "mean_reward": sum(got) / max(1, len(got)),
             "engine_rewards_per_s": round(judge.rate(), 1), "reward_calls": judge.calls,
-            "val_hsr_before": before, "val_hsr_after": after, "kept": kept,
-            "seconds": round(time.time() - t_start, 1)}
+            "val_hsr_before": before["hsr"], "val_hsr_after": after["hsr"], "val_before": before, "val_after": after,
+            "right_invalid_mean_advantage": sum(adv_inv) / len(adv_inv) if adv_inv else None,
+            "kept": kept, "seconds": round(time.time() - t_start, 1)}
 
 
-def train(kind: str, data_dir, cfg: dict, seed: int) -> tuple:
-    """Train one model; returns (bundle, info dict for the checkpoint)."""
+class Setup(NamedTuple):
+    bundle: Bundle
+    train_all: list
+    sup: list
+    val: list
+
+
+def prepare(kind: str, data_dir, cfg: dict, seed: int) -> Setup:
+    """A new model and its data: all of train, the supervised subset, the (capped) val set."""
     torch.manual_seed(seed)
-    t0 = time.time()
-    deadline = t0 + cfg["time_limit_s"]
     train_all = data.load(data_dir, "train")
     val = data.load(data_dir, "val")
     val = data.subset(val, min(len(val), cfg["val_max"]), 0.5, seed) if len(val) > cfg["val_max"] else val
     size = min(cfg["sup_max"], max(1, round(cfg["sup_fraction"] * len(train_all))))
     sup = data.subset(train_all, size, cfg["valid_ratio"], seed)
     b = Bundle.new(kind, cfg, [it.q["instruction"] for it in train_all], [it.q["program"] for it in train_all])
+    return Setup(b, train_all, sup, val)
+
+
+def train(kind: str, data_dir, cfg: dict, seed: int) -> tuple:
+    """Train one model; returns (bundle, info dict for the checkpoint)."""
+    t0 = time.time()
+    deadline = t0 + cfg["time_limit_s"]
+    b, train_all, sup, val = prepare(kind, data_dir, cfg, seed)
     log(f"{kind}: {len(sup)} supervised of {len(train_all)} train, {len(val)} val, config {cfg['name']}")
     sup_deadline = deadline - (cfg["rl_share"] * cfg["time_limit_s"] if kind != "neuro_symbolic" else 0)
     info = {"kind": kind, "seed": seed, "data": str(data_dir), "train_size": len(train_all),
             "supervised_size": len(sup), "val_size": len(val),
             "supervised": supervised(b, sup, val, cfg, seed, sup_deadline)}
     if kind != "neuro_symbolic" and cfg["rl_epochs"] > 0:
-        info["reinforce"] = reinforce(b, train_all, val, cfg, seed, deadline)
+        info["reinforce"] = reinforce(b, train_all, val, cfg, seed, deadline, sup)
     info["seconds"] = round(time.time() - t0, 1)
     return b, info

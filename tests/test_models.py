@@ -181,3 +181,29 @@ def test_guarded_stops_a_call_that_never_returns():
         symbolic.guarded(time.sleep, 10, seconds=0.2)
     assert time.time() - t0 < 2
     assert symbolic.guarded(sum, [1, 2]) == 3
+
+
+def test_self_critical_baseline_is_the_greedy_plans_reward(ds):
+    """Under the greedy baseline a sampled plan equal to the greedy one has advantage 0, and a right
+    INVALID under the batch baseline is pushed away when valid successes lift the batch mean."""
+    b, items, cfg = _fit("mam", ds, epochs=1)
+    bt = data.batches(items[:16], b.encode, 16)[0]
+    judge = train.Judge()
+    with torch.no_grad():
+        ids, _ = decode.run(b.net, bt, b.mask, cfg["max_len"], slots=b.slots())
+    greedy = b.plans(ids, bt.items, {})
+    scfg = dict(cfg, rl_baseline="greedy", reward_valid=1.0, reward_invalid=1.0)
+    r = train.rewards(judge, bt.items, greedy, scfg)
+    assert torch.equal(r - train.baseline(b, bt, r, judge, scfg), torch.zeros(len(r)))
+    r = torch.tensor([5.0, 0.2, 0.0, 0.0])  # one valid success, one right INVALID
+    assert (r - train.baseline(b, bt, r, judge, dict(cfg, rl_baseline="batch")))[1] < 0
+
+
+def test_reinforce_anchor_adds_supervised_steps(ds, monkeypatch):
+    b, items, cfg = _fit("mam", ds, epochs=1)
+    calls = []
+    real = decode.nll
+    monkeypatch.setattr(decode, "nll", lambda *a, **k: calls.append(1) or real(*a, **k))
+    r = train.reinforce(b, items, items[:16], dict(cfg, rl_epochs=1, rl_sup_weight=0.5), seed=0,
+                        deadline=float("inf"), sup=items[:32])
+    assert len(calls) == r["steps"] and set(r["val_after"]) == {"sr", "vsr", "isr", "hsr"}
