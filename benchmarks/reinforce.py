@@ -25,6 +25,8 @@ VARIANTS = {  # REINFORCE settings over the config's; "paper25" is the paper-sty
     "equal_greedy": {"reward_valid": 1.0, "reward_invalid": 1.0, "rl_baseline": "greedy"},
     "equal_greedy_anchor": {"reward_valid": 1.0, "reward_invalid": 1.0, "rl_baseline": "greedy",
                             "rl_sup_weight": 0.5},
+    "hsr_greedy": {"rl_reward": "hsr", "rl_baseline": "greedy"},
+    "hsr_greedy_anchor": {"rl_reward": "hsr", "rl_baseline": "greedy", "rl_sup_weight": 0.5},
 }
 
 
@@ -52,7 +54,8 @@ def run_variant(setup, cfg, variant: str, seed: int, test) -> dict:
     state = copy.deepcopy(setup.bundle.net.state_dict())
     vcfg = dict(cfg, **VARIANTS[variant])
     rl = train.reinforce(setup.bundle, setup.train_all, setup.val, vcfg, seed, time.time() + 3600, setup.sup)
-    out = {k: rl[k] for k in ("steps", "mean_reward", "right_invalid_mean_advantage", "kept", "seconds")}
+    out = {k: rl[k] for k in ("steps", "mean_reward", "right_invalid_mean_advantage", "reward_weights_end", "kept",
+                             "seconds")}
     out["val_before"], out["val_after"] = _r(rl["val_before"]), _r(rl["val_after"])
     out["test_kept"] = _r(train.scores(test, setup.bundle.predict(test))) if test else None
     setup.bundle.net.load_state_dict(state)

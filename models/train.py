@@ -120,19 +120,50 @@ def supervised(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline
             if hist else 0}
 
 
-def rewards(judge: Judge, items: list, plans: list, cfg: dict) -> torch.Tensor:
-    return torch.tensor([(cfg["reward_valid"] if it.q["valid"] else cfg["reward_invalid"]) * judge.success(it, p)
-                         for it, p in zip(items, plans)])
+class ClassWeights:
+    """The reward of a success, per class (valid, invalid).
+
+    ``rl_reward`` ``fixed``: ``reward_valid`` / ``reward_invalid``. ``hsr``: the gradient of HSR in
+    the two rates, dHSR/dVSR = 2 ISR^2 / (VSR + ISR)^2 and dHSR/dISR = 2 VSR^2 / (VSR + ISR)^2, at
+    running estimates of VSR and ISR (started at val's, moved by each batch's sampled successes), so
+    the expected reward climbs with HSR instead of trading one rate for the other."""
+
+    DECAY = 0.98
+
+    def __init__(self, cfg: dict, vsr: float, isr: float):
+        self.mode, self.cfg = cfg.get("rl_reward", "fixed"), cfg
+        self.v, self.i = vsr, isr
+
+    def pair(self) -> tuple:
+        if self.mode == "fixed":
+            return self.cfg["reward_valid"], self.cfg["reward_invalid"]
+        v, i = max(self.v, 0.02), max(self.i, 0.02)
+        return 2 * i * i / (v + i) ** 2, 2 * v * v / (v + i) ** 2
+
+    def update(self, items: list, ok: torch.Tensor) -> None:
+        for cls, attr in ((True, "v"), (False, "i")):
+            got = [float(o) for o, it in zip(ok.tolist(), items) if bool(it.q["valid"]) == cls]
+            if got:
+                setattr(self, attr, self.DECAY * getattr(self, attr) + (1 - self.DECAY) * sum(got) / len(got))
 
 
-def baseline(b: Bundle, bt, r: torch.Tensor, judge: Judge, cfg: dict) -> torch.Tensor:
+def successes(judge: Judge, items: list, plans: list) -> torch.Tensor:
+    return torch.tensor([float(judge.success(it, p)) for it, p in zip(items, plans)])
+
+
+def rewards(ok: torch.Tensor, items: list, w: ClassWeights) -> torch.Tensor:
+    wv, wi = w.pair()
+    return ok * torch.tensor([wv if it.q["valid"] else wi for it in items])
+
+
+def baseline(b: Bundle, bt, r: torch.Tensor, judge: Judge, w: ClassWeights, cfg: dict) -> torch.Tensor:
     """What a sampled plan's reward is measured against: the batch mean (``batch``), or the reward
     of the policy's own greedy plan for the same instruction (``greedy``, self-critical)."""
     if cfg.get("rl_baseline", "batch") == "batch":
         return r.mean()
     with torch.no_grad():
         ids, _ = decode.run(b.net, bt, b.mask, cfg["max_len"], slots=b.slots())
-    return rewards(judge, bt.items, b.plans(ids, bt.items, {}), cfg)
+    return rewards(successes(judge, bt.items, b.plans(ids, bt.items, {})), bt.items, w)
 
 
 def anchor(b: Bundle, sup_batches: list, step: int, cfg: dict):
@@ -154,14 +185,17 @@ def reinforce(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline:
     gen = torch.Generator().manual_seed(seed)
     sup_batches = data.batches(list(sup), b.encode, cfg["batch"], shuffle_seed=seed) if sup else []
     judge, steps, got, adv_inv, t_start = Judge(), 0, [], [], time.time()
+    weights = ClassWeights(cfg, before["vsr"], before["isr"])
     for ep in range(cfg["rl_epochs"]):
         for bt in data.batches(train, b.encode, cfg["rl_batch"], shuffle_seed=seed * 7919 + ep):
             if time.time() > deadline:
                 break
             b.net.train()
             ids, logp = decode.run(b.net, bt, b.mask, cfg["max_len"], sample=True, generator=gen)
-            r = rewards(judge, bt.items, b.plans(ids, bt.items, {}), cfg)
-            adv = r - baseline(b, bt, r, judge, cfg)
+            ok = successes(judge, bt.items, b.plans(ids, bt.items, {}))
+            r = rewards(ok, bt.items, weights)
+            adv = r - baseline(b, bt, r, judge, weights, cfg)
+            weights.update(bt.items, ok)
             loss = -(adv * logp).mean() + anchor(b, sup_batches, steps, cfg)
             opt.zero_grad()
             loss.backward()
@@ -182,6 +216,7 @@ def reinforce(b: Bundle, train: list, val: list, cfg: dict, seed: int, deadline:
             "engine_rewards_per_s": round(judge.rate(), 1), "reward_calls": judge.calls,
             "val_hsr_before": before["hsr"], "val_hsr_after": after["hsr"], "val_before": before, "val_after": after,
             "right_invalid_mean_advantage": sum(adv_inv) / len(adv_inv) if adv_inv else None,
+            "reward_weights_end": [round(x, 4) for x in weights.pair()],
             "kept": kept, "seconds": round(time.time() - t_start, 1)}
 
 

@@ -191,12 +191,22 @@ def test_self_critical_baseline_is_the_greedy_plans_reward(ds):
     judge = train.Judge()
     with torch.no_grad():
         ids, _ = decode.run(b.net, bt, b.mask, cfg["max_len"], slots=b.slots())
-    greedy = b.plans(ids, bt.items, {})
     scfg = dict(cfg, rl_baseline="greedy", reward_valid=1.0, reward_invalid=1.0)
-    r = train.rewards(judge, bt.items, greedy, scfg)
-    assert torch.equal(r - train.baseline(b, bt, r, judge, scfg), torch.zeros(len(r)))
+    w = train.ClassWeights(scfg, 0.3, 0.7)
+    r = train.rewards(train.successes(judge, bt.items, b.plans(ids, bt.items, {})), bt.items, w)
+    assert torch.equal(r - train.baseline(b, bt, r, judge, w, scfg), torch.zeros(len(r)))
     r = torch.tensor([5.0, 0.2, 0.0, 0.0])  # one valid success, one right INVALID
-    assert (r - train.baseline(b, bt, r, judge, dict(cfg, rl_baseline="batch")))[1] < 0
+    assert (r - train.baseline(b, bt, r, judge, w, dict(cfg, rl_baseline="batch")))[1] < 0
+
+
+def test_hsr_weights_are_the_harmonic_means_gradient():
+    w = train.ClassWeights({"rl_reward": "hsr"}, 0.3, 0.7)
+    wv, wi = w.pair()
+    hsr = lambda v, i: 2 * v * i / (v + i)  # noqa: E731
+    eps = 1e-6
+    assert abs(wv - (hsr(0.3 + eps, 0.7) - hsr(0.3, 0.7)) / eps) < 1e-4
+    assert abs(wi - (hsr(0.3, 0.7 + eps) - hsr(0.3, 0.7)) / eps) < 1e-4
+    assert wv > wi  # the lagging rate is worth more
 
 
 def test_reinforce_anchor_adds_supervised_steps(ds, monkeypatch):
