@@ -26,7 +26,11 @@ BASE = {
     "scene_source": "gt", "factored": True,
     "sup_fraction": 0.03, "sup_max": 3000, "valid_ratio": 0.5,
     "lr": 1e-3, "batch": 32, "epochs": 60, "patience": 5, "val_max": 1000,
-    "rl_lr": 1e-5, "rl_batch": 64, "rl_epochs": 1, "reward_valid": 5.0, "reward_invalid": 0.2,
+    "rl_lr": 1e-5, "rl_batch": 64, "rl_epochs": 1,
+    # REINFORCE's reward: "hsr" weighs each class's success by HSR's gradient in that class's rate (the
+    # fixed 5.0 / 0.2 of "fixed" drove val ISR from 0.71 to 0.14; docs/models.md), against the policy's
+    # own greedy plan ("greedy", self-critical; "batch": the batch mean)
+    "rl_reward": "hsr", "rl_baseline": "greedy", "rl_sup_weight": 0.0, "reward_valid": 5.0, "reward_invalid": 0.2,
     "time_limit_s": 3600, "rl_share": 0.25,
 }
 

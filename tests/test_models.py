@@ -148,7 +148,7 @@ def test_same_seed_same_weights(ds):
 def test_reinforce_runs_and_reports_throughput(ds):
     b, items, cfg = _fit("mam", ds, epochs=1)
     r = train.reinforce(b, items, items[:16], dict(cfg, rl_epochs=1), seed=0, deadline=float("inf"))
-    assert r["reward_calls"] == len(items) and r["engine_rewards_per_s"] > 0
+    assert r["reward_calls"] == 2 * len(items) and r["engine_rewards_per_s"] > 0  # sampled and greedy plans
     assert r["steps"] == -(-len(items) // cfg["rl_batch"])
 
 
