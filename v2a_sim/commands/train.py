@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ._common import emit
+from ._common import emit, out_file
 
 
 def register(sub) -> None:
@@ -25,6 +25,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from engine.errors import V2AError
+    out_file(args.out, "--out")  # before training: a missing folder is an error, never created
     if args.epochs is not None and args.epochs < 1:
         raise V2AError(f"--epochs must be at least 1, got {args.epochs}")
     if args.threads not in (1, 2):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from engine.errors import V2AError
 
-from ._common import emit
+from ._common import emit, out_file
 
 
 def register(sub) -> None:
@@ -68,6 +68,7 @@ def run_scenes(args) -> int:
 
 def run_train(args) -> int:
     from v2a_sim.vision import config
+    out_file(args.out, "--out")  # before training: a missing folder is an error, never created
     for k in ("train_limit", "seg_epochs", "attr_epochs"):
         _positive(k.replace("_", "-"), getattr(args, k))
     cfg = config.get(args.config, seed=args.seed, train_limit=args.train_limit,
@@ -133,8 +134,7 @@ def _infer_frames(args, cfg, seg_net, attr_net) -> dict:
     cam = camera.scene_camera(str(d / "camera.json"))
     masks = pipeline.detect(seg_net, rgb[None], depth[None], cam=cam)[0]
     rec = infer.scene_record(pipeline.describe(attr_net, rgb, depth, masks, cfg.crop, cam))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    out = out_file(args.out, "--out")
     infer.write_jsonl(out, [rec])
     return {"out": args.out, "scenes": 1, "objects": len(rec["objects"]), "shape": list(np.shape(rgb))}
 
