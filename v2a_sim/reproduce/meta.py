@@ -7,7 +7,8 @@ import platform
 from importlib import metadata
 from pathlib import Path
 
-PACKAGES = ("v2a-sim", "numpy", "mujoco", "dm-control", "trimesh", "torch", "opencv-python-headless", "scipy")
+PACKAGES = ("v2a-sim", "numpy", "mujoco", "dm-control", "dm-env", "trimesh", "torch", "opencv-python-headless", "scipy",
+            "imageio", "imageio-ffmpeg", "ray")
 SUFFIXES = (".py", ".json", ".xml")
 
 
