@@ -1,6 +1,6 @@
 """Why REINFORCE helps or hurts MAM: the same supervised weights, one REINFORCE pass per variant.
 
-    python benchmarks/reinforce.py --data DIR [--seeds 0] [--config paper_small] [--variants a,b] [--work DIR]
+    python tools/reinforce_study.py --data DIR [--seeds 0] [--config paper_small] [--variants a,b] [--work DIR]
 
 Each seed's supervised model is trained once (cached under --work) and every variant
 starts from a copy of it, so the variants differ only in their REINFORCE settings.
@@ -31,8 +31,6 @@ VARIANTS = {  # REINFORCE settings over the config's; "paper25" is the paper-sty
 
 
 def supervised_model(kind, data_dir, cfg, seed, work: Path):
-    import torch
-
     from models import bundle, train
     path = work / f"{kind}-sup-s{seed}.pt"
     setup = train.prepare(kind, data_dir, cfg, seed)
@@ -43,7 +41,6 @@ def supervised_model(kind, data_dir, cfg, seed, work: Path):
     info = train.supervised(setup.bundle, setup.sup, setup.val, cfg, seed, time.time() + cfg["time_limit_s"])
     info["seconds"] = round(time.time() - t0, 1)
     bundle.save(setup.bundle, path, extra=json.loads(json.dumps({"supervised": info})))
-    torch.manual_seed(seed)
     return setup
 
 
