@@ -46,3 +46,16 @@ def test_a_reused_physics_gives_the_fresh_result():
     b = _run(reused, CASE["plan"])
     assert a["physical"] == b["physical"]
     assert np.array_equal(fresh.snapshot(), reused.snapshot())
+
+
+def test_a_worker_reuses_a_scenes_twin_but_never_across_scenes():
+    """Two datasets can share scene indices: the per-process twin is keyed by the record, not its index."""
+    from control_cases import case
+
+    from v2a_sim.control.twin.physics import reused
+    a, b = case("pick_up")[0], case("stack")[0]
+    first = reused(a)
+    assert reused(json.loads(json.dumps(a))) is first  # the same scene again: the same twin
+    other = reused(b)
+    assert other is not first and other.n == len(b["objects"])
+    assert reused(a, key="k") is not first  # a key names the scene for callers that hash it themselves

@@ -15,6 +15,7 @@ _EXPORTS = {
     "rollout": ("verdict.rollout", "rollout"),
     "physical": ("verdict.rollout", "physical"),
     "new_physics": ("twin.physics", "new"),
+    "reused_physics": ("twin.physics", "reused"),
     "Physics": ("twin.physics", "Physics"),
     "Recorder": ("verdict.video", "Recorder"),
     "write_video": ("verdict.video", "write"),

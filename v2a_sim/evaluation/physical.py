@@ -111,20 +111,15 @@ def cache_key(q: dict, plan: list, scene_digest: str, catalogue, mesh_mode: str)
 
 
 # ------------------------------------------------------------------ one rollout (in a worker)
-_PHYSICS: dict = {}  # scene digest -> Physics: the last scene's twin, reused for its next plans
-
-
 def rollout_job(job) -> dict:
     """Roll out one plan on the worker's twin of its scene (built once per scene, reset between plans); the
     small JSON-ready result the report needs.  The twin is keyed by the scene record's digest, not its index,
     so two datasets in one process never share one."""
     from v2a_sim import control
     scene_rec, digest, j = job
-    if digest not in _PHYSICS:
-        _PHYSICS.clear()
-        _PHYSICS[digest] = control.new_physics(scene_rec)
+    ph = control.reused_physics(scene_rec, digest)
     try:
-        r = control.rollout(_PHYSICS[digest], j["task"], j["targets"], j["params"], j["plan"])
+        r = control.rollout(ph, j["task"], j["targets"], j["params"], j["plan"])
     except Exception as exc:  # a crash is a result to report, not a reason to stop the evaluation
         return {"physical": {"success": False, "done": False, "error": "crash", "step": None, "token": None,
                              "message": repr(exc)}, "symbolic": None, "sim_s": 0.0, "wall_s": 0.0}

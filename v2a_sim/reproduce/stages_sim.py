@@ -66,9 +66,9 @@ def physical(ctx: Context) -> dict:
     rows = {}
     cache = ctx.work / "physical_cache.jsonl"
     labels = [k for k in REFERENCE if k != "random"] + [label for label, _, _ in learned_models(ctx)]
+    out = ctx.stage_dir("physical")
     for split in ctx.settings.eval_splits:
         for label in labels:
-            out = ctx.stage_dir("physical")
             rep = ctx.v2a("evaluate", "--data", ctx.data, "--split", split, "--predictions",
                           ctx.preds / f"{label}-{split}.jsonl", "--physical", "--workers", ctx.workers,
                           "--cache", cache, "--json", out / f"{label}-{split}.json",

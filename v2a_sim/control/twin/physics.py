@@ -11,6 +11,8 @@ once (:func:`.setup.resolve_ids`); the contact read-outs are in :mod:`.contacts`
 """
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 
 import mujoco
@@ -250,3 +252,17 @@ def new(src, mesh_mode=None) -> Physics:
     """A Physics on the twin of a scene (record, Scene, path or an already built Twin)."""
     twin = src if isinstance(src, scene_mod.Twin) else scene_mod.build(src, mesh_mode)
     return Physics(twin)
+
+
+_LAST: dict = {}  # scene key -> Physics: this process's twin of the last scene it was asked for
+
+
+def reused(scene_rec: dict, key: str | None = None) -> Physics:
+    """This process's twin of ``scene_rec``, built once and reused while the same scene comes again (the plans of
+    a sweep come grouped by scene; every rollout resets it). ``key`` names the scene, by default a digest of the
+    record, so scenes of two datasets never share a twin."""
+    key = key or hashlib.sha256(json.dumps(scene_rec, sort_keys=True).encode()).hexdigest()
+    if key not in _LAST:
+        _LAST.clear()
+        _LAST[key] = new(scene_rec)
+    return _LAST[key]

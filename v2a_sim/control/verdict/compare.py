@@ -64,20 +64,14 @@ def jobs(scenes, insts, limit: int | None, corrupt: int, skip: int = 0) -> list:
     return out
 
 
-_CACHE: dict = {}
-
-
 def run_job(args) -> dict:
-    """One rollout; the scene's Physics is cached in this process."""
+    """One rollout on this process's twin of its scene (``twin.physics.reused``: built once per scene)."""
     scene_rec, job = args
-    from v2a_sim.control.twin.physics import new
+    from v2a_sim.control.twin.physics import reused
     from v2a_sim.control.verdict.rollout import rollout
-    key = job["scene_index"]
-    if key not in _CACHE:
-        _CACHE.clear()
-        _CACHE[key] = new(scene_rec)
+    ph = reused(scene_rec)
     try:
-        r = rollout(_CACHE[key], job["task"], job["targets"], job["params"], job["plan"])
+        r = rollout(ph, job["task"], job["targets"], job["params"], job["plan"])
     except Exception as exc:  # a crash is a result to report, not a reason to stop the sweep
         return {**job, "symbolic": None, "physical": {"success": False, "error": "crash", "message": repr(exc)},
                 "agree": False, "wall_s": 0.0, "sim_s": 0.0}
